@@ -1,0 +1,202 @@
+// yade-concrete: YADE functors of the paper's law; the physics is in ConcreteLaw.hpp.
+#include "Concrete.hpp"
+#include <core/Omega.hpp>
+#include <core/Scene.hpp>
+#include <algorithm>
+#include <numeric>
+#include <stdexcept>
+
+namespace yade {
+
+YADE_PLUGIN((ConcreteMat)(ConcretePhys)(Ip2_ConcreteMat_ConcreteMat_ConcretePhys)(Law2_ScGeom_ConcretePhys_Concrete));
+CREATE_LOGGER(Ip2_ConcreteMat_ConcreteMat_ConcretePhys);
+CREATE_LOGGER(Law2_ScGeom_ConcretePhys_Concrete);
+
+namespace {
+	const char* badValue(const ConcreteMat& m)
+	{
+		return yade_concrete::badMaterialValue<Real>(m.young, m.poisson, m.frictionAngle, m.density, m.cohesion, m.tensileStrength);
+	}
+	std::string badValueMessage(const ConcreteMat& m, const char* attr)
+	{
+		const std::string a(attr);
+		const Real        v = a == "young" ? m.young
+		               : a == "poisson"       ? m.poisson
+		               : a == "frictionAngle" ? m.frictionAngle
+		               : a == "density"       ? m.density
+		               : a == "cohesion"      ? m.cohesion
+		                                      : m.tensileStrength;
+		const char* rule = a == "young" ? "finite and > 0"
+		        : a == "poisson"        ? "finite and >= 0 (it is the ratio ks/kn)"
+		        : a == "frictionAngle"  ? "in [0, pi/2) radians"
+		        : a == "density"        ? "finite and > 0"
+		                                : ">= 0 (inf allowed: unbreakable)";
+		return "ConcreteMat." + a + " = " + boost::lexical_cast<std::string>(v) + " is invalid: it must be " + rule;
+	}
+}
+
+void ConcreteMat::validate() const
+{
+	if (const char* bad = badValue(*this)) throw std::invalid_argument(badValueMessage(*this, bad));
+}
+
+void Ip2_ConcreteMat_ConcreteMat_ConcretePhys::go(const shared_ptr<Material>& b1, const shared_ptr<Material>& b2, const shared_ptr<Interaction>& I)
+{
+	if (I->phys) return;
+	const ConcreteMat* m1   = static_cast<const ConcreteMat*>(b1.get());
+	const ConcreteMat* m2   = static_cast<const ConcreteMat*>(b2.get());
+	const ScGeom*      geom = dynamic_cast<const ScGeom*>(I->geom.get());
+	auto               phys = shared_ptr<ConcretePhys>(new ConcretePhys());
+	I->phys                 = phys;
+	// This runs inside InteractionLoop's OpenMP loop, where an exception would terminate yade: a bad material
+	// (set after construction, bypassing ConcreteMat's checks) stops the run with a message instead, and the
+	// contact gets no stiffness, so that nothing non-finite reaches a force.
+	const char* bad1 = badValue(*m1);
+	const char* bad2 = bad1 ? nullptr : badValue(*m2);
+	if (bad1 || bad2 || !geom) {
+		const std::string msg = !geom ? std::string("Ip2_ConcreteMat_ConcreteMat_ConcretePhys needs ScGeom (Ig2_Sphere_Sphere_ScGeom)")
+		                              : badValueMessage(bad1 ? *m1 : *m2, bad1 ? bad1 : bad2);
+#pragma omp critical(concreteIp2Error)
+		{
+			if (materialError.empty()) {
+				materialError = msg;
+				LOG_ERROR(msg << "; simulation stopped.");
+			}
+			scene->stopAtIter = scene->iter + 1;
+		}
+		phys->kn = phys->ks = phys->tangensOfFrictionAngle = 0;
+		return;
+	}
+	const Real R1 = geom->radius1, R2 = geom->radius2;
+	phys->kn      = yade_concrete::normalStiffness<Real>(m1->young, R1, m2->young, R2);
+	phys->ks      = yade_concrete::shearStiffness<Real>(m1->young, m1->poisson, R1, m2->young, m2->poisson, R2);
+	phys->tangensOfFrictionAngle = math::tan(math::min(m1->frictionAngle, m2->frictionAngle));
+	phys->tensileLimit           = yade_concrete::bondLimit<Real>(m1->tensileStrength, m2->tensileStrength, R1, R2);
+	phys->cohesionLimit          = yade_concrete::bondLimit<Real>(m1->cohesion, m2->cohesion, R1, R2);
+	phys->bonded                 = cohesiveThresholdIter < 0 || scene->iter < cohesiveThresholdIter;
+	if (phys->bonded) {
+		phys->refPenetration = geom->penetrationDepth;
+#pragma omp atomic
+		++bondsMade;
+	}
+}
+
+bool Law2_ScGeom_ConcretePhys_Concrete::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I)
+{
+	// Optional features are chosen here once per call by one well-predicted switch; each instantiation of goImpl
+	// contains only the code its features need.
+	ScGeom*       geom = static_cast<ScGeom*>(ig.get());
+	ConcretePhys* phys = static_cast<ConcretePhys*>(ip.get());
+	switch ((scene->trackEnergy ? 1 : 0) | (recordEvents ? 2 : 0)) {
+		case 0: return goImpl<false, false>(geom, phys, I);
+		case 1: return goImpl<true, false>(geom, phys, I);
+		case 2: return goImpl<false, true>(geom, phys, I);
+		default: return goImpl<true, true>(geom, phys, I);
+	}
+}
+
+template <bool TrackEnergy, bool RecordEvents> bool Law2_ScGeom_ConcretePhys_Concrete::goImpl(ScGeom* geom, ConcretePhys* phys, Interaction* I)
+{
+	const Real fn = yade_concrete::normalForce(phys->kn, geom->penetrationDepth, phys->refPenetration);
+	Vector3r&  fs = geom->rotate(phys->shearForce);
+	fs -= phys->ks * geom->shearIncrement();
+	const bool                  wasBonded = phys->bonded;
+	const yade_concrete::Outcome out      = yade_concrete::step(phys->bonded, fn, fs, phys->tensileLimit, phys->cohesionLimit, phys->tangensOfFrictionAngle);
+	if (!(math::isfinite(fn) && math::isfinite(fs[0] + fs[1] + fs[2]))) {
+#pragma omp critical(concreteLaw2Error)
+		{
+			if (numericError.empty()) {
+				numericError = "non-finite contact force between bodies " + boost::lexical_cast<std::string>(I->getId1()) + " and "
+				        + boost::lexical_cast<std::string>(I->getId2()) + " at iteration " + boost::lexical_cast<std::string>(scene->iter)
+				        + " (time step above the critical one?)";
+				LOG_ERROR(numericError << "; simulation stopped.");
+			}
+			scene->stopAtIter = scene->iter + 1;
+		}
+		phys->normalForce = phys->shearForce = Vector3r::Zero();
+		return true;
+	}
+	if (wasBonded && out.failure != yade_concrete::failureNone) {
+		phys->failureMode = out.failure;
+		if (out.failure == yade_concrete::failureTension) {
+#pragma omp atomic
+			++bondsBrokenTension;
+		} else {
+#pragma omp atomic
+			++bondsBrokenShear;
+		}
+		if (RecordEvents) {
+			const Vector3r& p = geom->contactPoint;
+			const Real      e[eventWidth] = { Real(scene->iter), scene->time, Real(I->getId1()), Real(I->getId2()), p[0], p[1], p[2], Real(out.failure), fn, fs.norm() };
+#pragma omp critical(concreteLaw2Events)
+			breakEventData.insert(breakEventData.end(), e, e + eventWidth);
+		}
+	}
+	if (TrackEnergy) {
+		if (out.slip > 0 && phys->ks > 0)
+			scene->energy->add(Real(out.slip) * fs.norm() / phys->ks, "plastDissip", plastDissipIx, /*reset*/ false);
+	}
+	if (!out.keep) return false;
+	phys->normalForce = fn * geom->normal;
+	if (TrackEnergy)
+		scene->energy->add(yade_concrete::elasticEnergy(phys->kn, fn, phys->ks, fs.squaredNorm()), "elastPotential", elastPotentialIx, /*reset*/ true);
+	const Vector3r force = -phys->normalForce - fs;
+	const int      id1 = I->getId1(), id2 = I->getId2();
+	scene->forces.addForce(id1, force);
+	scene->forces.addForce(id2, -force);
+	scene->forces.addTorque(id1, (geom->radius1 - 0.5 * geom->penetrationDepth) * geom->normal.cross(force));
+	scene->forces.addTorque(id2, (geom->radius2 - 0.5 * geom->penetrationDepth) * geom->normal.cross(force));
+	return true;
+}
+
+Real Law2_ScGeom_ConcretePhys_Concrete::elasticEnergy() const
+{
+	Real e = 0;
+	for (const auto& I : *scene->interactions) {
+		if (!I->isReal()) continue;
+		const ConcretePhys* p = dynamic_cast<const ConcretePhys*>(I->phys.get());
+		const ScGeom*       g = dynamic_cast<const ScGeom*>(I->geom.get());
+		if (!p || !g) continue;
+		e += yade_concrete::elasticEnergy(p->kn, Real(p->normalForce.dot(g->normal)), p->ks, Real(p->shearForce.squaredNorm()));
+	}
+	return e;
+}
+
+long Law2_ScGeom_ConcretePhys_Concrete::countBonds() const
+{
+	long n = 0;
+	for (const auto& I : *scene->interactions) {
+		if (!I->isReal()) continue;
+		const ConcretePhys* p = dynamic_cast<const ConcretePhys*>(I->phys.get());
+		if (p && p->bonded) ++n;
+	}
+	return n;
+}
+
+boost::python::dict Law2_ScGeom_ConcretePhys_Concrete::pyBreakEvents() const
+{
+	const size_t        n = breakEventData.size() / eventWidth;
+	std::vector<size_t> order(n);
+	std::iota(order.begin(), order.end(), 0);
+	const Real* d = breakEventData.data();
+	std::sort(order.begin(), order.end(), [d](size_t a, size_t b) {
+		const Real* x = d + a * eventWidth;
+		const Real* y = d + b * eventWidth;
+		return std::lexicographical_compare(x, x + 4, y, y + 4);
+	});
+	static const char*  names[eventWidth] = { "iter", "time", "id1", "id2", "x", "y", "z", "mode", "fn", "fs" };
+	boost::python::dict ret;
+	for (int k = 0; k < eventWidth; ++k) {
+		boost::python::list col;
+		for (size_t i : order) {
+			const Real v = d[i * eventWidth + k];
+			if (k == 0 || k == 2 || k == 3 || k == 7) col.append(long(v));
+			else
+				col.append(v);
+		}
+		ret[names[k]] = col;
+	}
+	return ret;
+}
+
+} // namespace yade

@@ -1,0 +1,134 @@
+// yade-concrete: the contact law of Ma'arif, Gao & Li ("Investigation of concrete quality using DEM") as YADE
+// classes: ConcreteMat + ConcretePhys + Ip2_ConcreteMat_ConcreteMat_ConcretePhys + Law2_ScGeom_ConcretePhys_Concrete.
+// The physics is in ConcreteLaw.hpp (pure functions, no YADE); this file only wires it into YADE.
+#pragma once
+
+#include "ConcreteLaw.hpp"
+#include <core/Dispatching.hpp>
+#include <pkg/common/ElastMat.hpp>
+#include <pkg/dem/FrictPhys.hpp>
+#include <pkg/dem/ScGeom.hpp>
+
+namespace yade {
+
+// clang-format off
+class ConcreteMat : public FrictMat {
+public:
+	virtual ~ConcreteMat() = default;
+	// throws std::invalid_argument (Python ValueError) naming the first bad attribute
+	void validate() const;
+	void postLoad(ConcreteMat&) { validate(); } // YADE calls it after construction, on set of a triggerPostLoad attribute and on load
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR(ConcreteMat, FrictMat,
+		"Material of the bonded-sphere concrete model of [MaarifGaoLi]_ (yade-concrete plugin). Contact stiffnesses "
+		"(see :yref:`Ip2_ConcreteMat_ConcreteMat_ConcretePhys`):\n\n"
+		"$K_n = E_c\\,\\frac{2R_aR_b}{R_a+R_b}$, $K_s=\\nu_c K_n$,\n\n"
+		"bond strengths $F_{s,max}=C R^2$, $F_{n,min}=T R^2$ (smaller $C$, $T$, $R$ of the pair), Mohr-Coulomb shear limit "
+		"$|F_s|\\le F_{s,max}+F_n\\tan\\mu$ while bonded and $|F_s|\\le F_n\\tan\\mu$ once broken "
+		"(see :yref:`Law2_ScGeom_ConcretePhys_Concrete`).\n\n"
+		":yref:`young<ElastMat.young>` is $E_c$ [Pa]; :yref:`poisson<ElastMat.poisson>` is $\\nu_c$, used as the ratio $K_s/K_n$ "
+		"(as the paper does, not as a continuum Poisson ratio); :yref:`frictionAngle<FrictMat.frictionAngle>` is $\\mu$ [rad]. "
+		"Bad values (negative or NaN modulus or strengths, negative poisson, friction angle outside $[0,\\pi/2)$) raise "
+		"ValueError at construction, when :yref:`cohesion<ConcreteMat.cohesion>` or :yref:`tensileStrength<ConcreteMat.tensileStrength>` "
+		"is set, and at the latest when the Ip2 functor first meets the material.",
+		((Real, cohesion, 0, Attr::triggerPostLoad, "Bond shear strength $C$ [Pa]; $F_{s,max}=C R_{min}^2$. ``inf`` makes bonds unbreakable in shear."))
+		((Real, tensileStrength, 0, Attr::triggerPostLoad, "Bond tensile strength $T$ [Pa]; $F_{n,min}=T R_{min}^2$. ``inf`` makes bonds unbreakable in tension."))
+		,
+		createIndex();
+	);
+	// clang-format on
+	REGISTER_CLASS_INDEX(ConcreteMat, FrictMat);
+};
+REGISTER_SERIALIZABLE(ConcreteMat);
+
+// clang-format off
+class ConcretePhys : public FrictPhys {
+public:
+	virtual ~ConcretePhys() = default;
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR(ConcretePhys, FrictPhys,
+		"Physics of a :yref:`ConcreteMat` contact (yade-concrete plugin), made by :yref:`Ip2_ConcreteMat_ConcreteMat_ConcretePhys` "
+		"and used by :yref:`Law2_ScGeom_ConcretePhys_Concrete`. Derives :yref:`FrictPhys`, so that "
+		":yref:`GlobalStiffnessTimeStepper` and other tools working on :yref:`NormShearPhys` see "
+		":yref:`kn<NormShearPhys.kn>`, :yref:`ks<NormShearPhys.ks>`, :yref:`normalForce<NormShearPhys.normalForce>` and "
+		":yref:`shearForce<NormShearPhys.shearForce>`.",
+		((bool, bonded, false, , "Whether the contact carries an intact bond (tension up to :yref:`tensileLimit<ConcretePhys.tensileLimit>`, shear cohesion). A broken bond never returns."))
+		((Real, tensileLimit, 0, , "$F_{n,min}=T R_{min}^2$ [N]: tensile force at which the bond breaks."))
+		((Real, cohesionLimit, 0, , "$F_{s,max}=C R_{min}^2$ [N]: cohesive part of the shear strength of an intact bond."))
+		((Real, refPenetration, 0, , "Penetration depth (negative: gap) at which the normal force is zero. For a bond, the one at bonding, so that bonding creates no prestress; 0 for contacts that were never bonded."))
+		((int, failureMode, 0, , "0: no failure; 1: bond broken in tension (the interaction is then removed); 2: bond broken in shear (the contact goes on, frictional)."))
+		,
+		createIndex();
+	);
+	// clang-format on
+	REGISTER_CLASS_INDEX(ConcretePhys, FrictPhys);
+};
+REGISTER_SERIALIZABLE(ConcretePhys);
+
+// clang-format off
+class Ip2_ConcreteMat_ConcreteMat_ConcretePhys : public IPhysFunctor {
+public:
+	void go(const shared_ptr<Material>& m1, const shared_ptr<Material>& m2, const shared_ptr<Interaction>& I) override;
+	FUNCTOR2D(ConcreteMat, ConcreteMat);
+	DECLARE_LOGGER;
+	YADE_CLASS_BASE_DOC_ATTRS(Ip2_ConcreteMat_ConcreteMat_ConcretePhys, IPhysFunctor,
+		"Make a :yref:`ConcretePhys` from two :yref:`ConcreteMat` (yade-concrete plugin), eqs. (4)-(7) of [MaarifGaoLi]_:\n\n"
+		"$K_n=\\frac{2E_aR_aE_bR_b}{E_aR_a+E_bR_b}$ (springs $2E_iR_i$ in series; $E_c\\frac{2R_aR_b}{R_a+R_b}$ for equal moduli, $E_cR$ for equal radii too), "
+		"$K_s$ the same with $\\nu_iE_i$ ($\\nu_cK_n$ for equal $\\nu_c$), "
+		"$F_{n,min}=\\min(T_a,T_b)\\min(R_a,R_b)^2$, $F_{s,max}=\\min(C_a,C_b)\\min(R_a,R_b)^2$, $\\tan\\mu$ of the smaller friction angle.\n\n"
+		"Only interactions created before iteration :yref:`cohesiveThresholdIter<Ip2_ConcreteMat_ConcreteMat_ConcretePhys.cohesiveThresholdIter>` "
+		"are bonded; contacts that form later are frictional and never bond. A bond's reference is the configuration where it is "
+		"made (:yref:`refPenetration<ConcretePhys.refPenetration>`), so a bond across a small gap or overlap starts at zero force. "
+		"To bond beyond touching, set :yref:`Bo1_Sphere_Aabb.aabbEnlargeFactor` and "
+		":yref:`Ig2_Sphere_Sphere_ScGeom.interactionDetectionFactor` > 1 for the first step, then back to 1.",
+		((long, cohesiveThresholdIter, 10, , "Contacts created before this iteration are bonded, later ones never. Negative: always bond; 0: never."))
+		((long, bondsMade, 0, , "Number of bonds this functor has made (atomic counter)."))
+		((string, materialError, "", Attr::readonly, "Set (and the simulation stopped) when the functor met an invalid :yref:`ConcreteMat`; empty otherwise."))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(Ip2_ConcreteMat_ConcreteMat_ConcretePhys);
+
+// clang-format off
+class Law2_ScGeom_ConcretePhys_Concrete : public LawFunctor {
+public:
+	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
+	template <bool TrackEnergy, bool RecordEvents> bool goImpl(ScGeom* geom, ConcretePhys* phys, Interaction* I);
+	Real                            elasticEnergy() const;
+	long                            countBonds() const;
+	boost::python::dict             pyBreakEvents() const;
+	void                            clearBreakEvents() { breakEventData.clear(); }
+	static constexpr int            eventWidth = 10; // iter, time, id1, id2, x, y, z, mode, fn, |fs|
+	DECLARE_LOGGER;
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(Law2_ScGeom_ConcretePhys_Concrete, LawFunctor,
+		"Contact law of [MaarifGaoLi]_ on plain :yref:`ScGeom` (yade-concrete plugin), eqs. (3), (8):\n\n"
+		"$F_n=K_n U$ with $U$ the overlap measured from the bond's :yref:`refPenetration<ConcretePhys.refPenetration>`; "
+		"tension only while bonded, up to :yref:`tensileLimit<ConcretePhys.tensileLimit>`; past it the bond breaks "
+		"(:yref:`failureMode<ConcretePhys.failureMode>` 1) and the interaction is removed.\n\n"
+		"$F_s=F_{s,prev}+K_s\\Delta X_s$ (incremental, rotated with the contact frame). While bonded "
+		"$|F_s|\\le F_{s,max}+F_n\\tan\\mu$ ($F_n$ compressive; the frictional term is never negative); exceeding it breaks the bond "
+		"(failureMode 2) and $F_s$ is cut to $F_n\\tan\\mu$, the limit of every unbonded contact. An unbonded contact in tension is removed. "
+		"A broken bond never returns.\n\n"
+		"Counters of broken bonds are always on (updated only when a bond breaks); break events are recorded when "
+		":yref:`recordEvents<Law2_ScGeom_ConcretePhys_Concrete.recordEvents>` is set, at no cost otherwise. With ``O.trackEnergy`` "
+		"the law adds ``elastPotential`` and ``plastDissip`` to ``O.energy``.\n\n"
+		"Platens: a :yref:`ConcreteMat` sphere against a :yref:`FrictMat` wall, box or facet is handled by the stock "
+		":yref:`Ip2_FrictMat_FrictMat_FrictPhys` and :yref:`Law2_ScGeom_FrictPhys_CundallStrack`.",
+		((bool, recordEvents, false, , "Record every bond break in :yref:`breakEventData<Law2_ScGeom_ConcretePhys_Concrete.breakEventData>` (read it with ``breakEvents()``)."))
+		((long, bondsBrokenTension, 0, , "Bonds broken in tension so far (atomic counter, -j safe)."))
+		((long, bondsBrokenShear, 0, , "Bonds broken in shear so far (atomic counter, -j safe)."))
+		((std::vector<Real>, breakEventData, , , "Break events, 10 numbers each: iter, time, id1, id2, contact point x, y, z, failureMode, normal force (positive compressive), shear force norm at break. Read it as arrays with ``breakEvents()``."))
+		((string, numericError, "", Attr::readonly, "Set (and the simulation stopped) when a non-finite force appeared: usually a time step above the critical one."))
+		((int, elastPotentialIx, -1, (Attr::hidden | Attr::noSave), "Index in O.energy"))
+		((int, plastDissipIx, -1, (Attr::hidden | Attr::noSave), "Index in O.energy"))
+		,
+		/*ctor*/,
+		.def("elasticEnergy", &Law2_ScGeom_ConcretePhys_Concrete::elasticEnergy, "Elastic energy stored in all :yref:`ConcretePhys` contacts [J].")
+		.def("countBonds", &Law2_ScGeom_ConcretePhys_Concrete::countBonds, "Number of intact bonds now (loops over the interactions).")
+		.def("breakEvents", &Law2_ScGeom_ConcretePhys_Concrete::pyBreakEvents, "Break events as a dict of lists: iter, time, id1, id2, x, y, z, mode, fn, fs; sorted by (iter, id1, id2) so that -j runs compare.")
+		.def("clearBreakEvents", &Law2_ScGeom_ConcretePhys_Concrete::clearBreakEvents, "Forget the recorded break events.")
+	);
+	// clang-format on
+	FUNCTOR2D(ScGeom, ConcretePhys);
+};
+REGISTER_SERIALIZABLE(Law2_ScGeom_ConcretePhys_Concrete);
+
+} // namespace yade

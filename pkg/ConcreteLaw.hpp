@@ -1,0 +1,115 @@
+// yade-concrete: the pure contact law of Ma'arif, Gao & Li, "Investigation of concrete quality using DEM".
+//
+// No YADE include: this header is what the YADE functors (Concrete.hpp) call, and what the GoogleTest unit
+// tests compile in a second. Every function is small, allocation-free and branch-light; Real is double in
+// Debian's yade-double build, Vec3 is any Eigen-like 3-vector (squaredNorm(), norm(), operator*=).
+//
+// Conventions (YADE's ScGeom / FrictPhys): penetration u > 0 is overlap; the scalar normal force fn > 0 is
+// compressive; the shear force vector is tangent to the contact plane.
+#pragma once
+
+#include <cmath>
+
+namespace yade_concrete {
+
+// ConcretePhys::failureMode
+enum FailureMode : int { failureNone = 0, failureTension = 1, failureShear = 2 };
+
+// Normal stiffness of a contact, eq. (4): Kn = 2 Ea Ra Eb Rb / (Ea Ra + Eb Rb).
+// Two springs k_i = 2 E_i R_i in series; for equal moduli it is the paper's Kn = Ec 2 Ra Rb / (Ra + Rb),
+// for equal radii too Kn = Ec R. The same rule as YADE's Ip2_FrictMat_FrictMat_FrictPhys (E_i D_i in series).
+template <class Real> inline Real normalStiffness(Real Ea, Real Ra, Real Eb, Real Rb)
+{
+	const Real ka = Ea * Ra, kb = Eb * Rb;
+	return (ka + kb > 0) ? 2 * ka * kb / (ka + kb) : Real(0);
+}
+
+// Shear stiffness, eq. (5): Ks = nu_c Kn; for unequal materials the springs 2 nu_i E_i R_i in series, which
+// is nu_c Kn whenever nu_a = nu_b (and zero, not 0/0, when both are zero).
+template <class Real> inline Real shearStiffness(Real Ea, Real nua, Real Ra, Real Eb, Real nub, Real Rb)
+{
+	return normalStiffness(Ea * nua, Ra, Eb * nub, Rb);
+}
+
+// Bond strength, eqs. (6)-(7): Fs,max = C R^2 and Fn,min = T R^2 with the smaller strength and the smaller
+// radius of the two particles.
+template <class Real> inline Real bondLimit(Real strengtha, Real strengthb, Real Ra, Real Rb)
+{
+	const Real s = strengtha < strengthb ? strengtha : strengthb;
+	const Real r = Ra < Rb ? Ra : Rb;
+	return s * r * r;
+}
+
+// Normal force, eq. (3): Fn = Kn U, U measured from the bond's reference penetration (the overlap, or the
+// gap as a negative number, at the moment the bond was made), so that bonding creates no prestress.
+// Unbonded contacts have refPenetration = 0: U is the overlap itself.
+template <class Real> inline Real normalForce(Real kn, Real penetration, Real refPenetration) { return kn * (penetration - refPenetration); }
+
+// Elastic energy of one contact.
+template <class Real> inline Real elasticEnergy(Real kn, Real fn, Real ks, Real fsSquared)
+{
+	return (kn > 0 ? fn * fn / (2 * kn) : Real(0)) + (ks > 0 ? fsSquared / (2 * ks) : Real(0));
+}
+
+// Mohr-Coulomb limit of |Fs|, eq. (8): intact bond Fs,max + Fn tan(mu); broken or never bonded Fn tan(mu).
+// The frictional term is never negative (only a compressive Fn gives friction).
+template <class Real> inline Real shearLimit(bool bonded, Real cohesionLimit, Real fn, Real tanFriction)
+{
+	return (bonded ? cohesionLimit : Real(0)) + (fn > 0 ? fn * tanFriction : Real(0));
+}
+
+// What one step of the law did to a contact.
+struct Outcome {
+	bool   keep;     // false: the interaction is to be removed (a tensile break, or an unbonded contact in tension)
+	int    failure;  // FailureMode of a bond that broke this step, failureNone otherwise
+	double slip;     // trial |Fs| minus the admissible one (>= 0); the frictional dissipation is slip * |Fs| / ks
+};
+
+// One step of the law on an already rotated and incremented trial shear force `fs` (Fs = Fs,prev + Ks dXs).
+// Updates `bonded` and cuts `fs` to its Mohr-Coulomb limit in place; `fn` is the normal force of this step.
+//  - a bond whose Fn < -tensileLimit is gone (failureTension) and the interaction is removed;
+//  - a bond whose |Fs| exceeds cohesionLimit + Fn tan(mu) breaks (failureShear); Fs is cut to Fn tan(mu);
+//  - a contact that is not bonded (never was, or no longer) keeps no tension: Fn < 0 removes it.
+template <class Real, class Vec3> inline Outcome step(bool& bonded, Real fn, Vec3& fs, Real tensileLimit, Real cohesionLimit, Real tanFriction)
+{
+	Outcome out { true, failureNone, 0. };
+	if (bonded && fn < -tensileLimit) {
+		bonded      = false;
+		out.keep    = false;
+		out.failure = failureTension;
+		return out;
+	}
+	const Real fs2 = fs.squaredNorm();
+	Real       lim = shearLimit(bonded, cohesionLimit, fn, tanFriction);
+	if (fs2 > lim * lim) {
+		if (bonded) {
+			bonded      = false;
+			out.failure = failureShear;
+			lim         = shearLimit(false, cohesionLimit, fn, tanFriction);
+		}
+		if (fs2 > lim * lim) {
+			const Real norm = std::sqrt(fs2);
+			out.slip        = double(norm - lim);
+			fs *= lim / norm;
+		}
+	}
+	if (!bonded && fn < 0) out.keep = false;
+	return out;
+}
+
+// Checks of material values; each returns the name of the first bad attribute, or nullptr.
+// young: finite and > 0; poisson (the Ks/Kn ratio): finite and >= 0; frictionAngle in [0, pi/2);
+// density finite and > 0; cohesion and tensileStrength finite and >= 0 (+inf is allowed: unbreakable).
+template <class Real> inline const char* badMaterialValue(Real young, Real poisson, Real frictionAngle, Real density, Real cohesion, Real tensileStrength)
+{
+	const Real halfPi = Real(1.57079632679489661923);
+	if (!(std::isfinite(young) && young > 0)) return "young";
+	if (!(std::isfinite(poisson) && poisson >= 0)) return "poisson";
+	if (!(frictionAngle >= 0 && frictionAngle < halfPi)) return "frictionAngle";
+	if (!(std::isfinite(density) && density > 0)) return "density";
+	if (!(cohesion >= 0)) return "cohesion"; // false for NaN
+	if (!(tensileStrength >= 0)) return "tensileStrength";
+	return nullptr;
+}
+
+} // namespace yade_concrete

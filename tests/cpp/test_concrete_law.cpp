@@ -1,0 +1,137 @@
+// Unit tests of the pure law (pkg/ConcreteLaw.hpp) against hand-computed values of the paper's equations.
+#include "ConcreteLaw.hpp"
+#include <Eigen/Core>
+#include <gtest/gtest.h>
+#include <cmath>
+#include <limits>
+
+using namespace yade_concrete;
+using V = Eigen::Vector3d;
+
+TEST(Stiffness, EqualRadiiIsEcR)
+{
+	// eq. (4) with Ra = Rb = R: Kn = Ec 2R^2/(2R) = Ec R; eq. (5): Ks = nu Kn
+	EXPECT_DOUBLE_EQ(normalStiffness(30e9, 2e-3, 30e9, 2e-3), 30e9 * 2e-3);
+	EXPECT_DOUBLE_EQ(shearStiffness(30e9, 0.2, 2e-3, 30e9, 0.2, 2e-3), 0.2 * 30e9 * 2e-3);
+}
+
+TEST(Stiffness, UnequalRadiiPaperFormula)
+{
+	// Ec 2 Ra Rb/(Ra+Rb) with Ra = 1 mm, Rb = 3 mm: 2*3/4 mm = 1.5 mm
+	EXPECT_NEAR(normalStiffness(20e9, 1e-3, 20e9, 3e-3), 20e9 * 1.5e-3, 1e-6);
+	EXPECT_NEAR(shearStiffness(20e9, 0.25, 1e-3, 20e9, 0.25, 3e-3), 0.25 * 20e9 * 1.5e-3, 1e-6);
+}
+
+TEST(Stiffness, UnequalModuliAreSpringsInSeries)
+{
+	// k_i = 2 E_i R_i: 2*10e9*1e-3 = 2e7 and 2*30e9*1e-3 = 6e7 in series: 2e7*6e7/8e7 = 1.5e7
+	EXPECT_NEAR(normalStiffness(10e9, 1e-3, 30e9, 1e-3), 1.5e7, 1e-6);
+	EXPECT_EQ(shearStiffness(10e9, 0.0, 1e-3, 30e9, 0.0, 1e-3), 0.0); // no 0/0
+}
+
+TEST(Strength, SmallerStrengthAndRadius)
+{
+	// T R^2 with the smaller T (2 MPa) and the smaller R (1 mm): 2e6 * 1e-6 = 2 N
+	EXPECT_DOUBLE_EQ(bondLimit(3e6, 2e6, 1e-3, 2e-3), 2.0);
+	EXPECT_DOUBLE_EQ(bondLimit(2e6, 3e6, 2e-3, 1e-3), 2.0);
+}
+
+TEST(Normal, MeasuredFromReference)
+{
+	EXPECT_DOUBLE_EQ(normalForce(1e7, 1e-6, 0.0), 10.0);
+	// a bond made at a gap of 1e-5 carries no force there
+	EXPECT_DOUBLE_EQ(normalForce(1e7, -1e-5, -1e-5), 0.0);
+	EXPECT_NEAR(normalForce(1e7, -2e-5, -1e-5), -100.0, 1e-9);
+}
+
+TEST(Step, TensionBreaksPastLimitAndRemoves)
+{
+	bool b = true;
+	V    fs = V::Zero();
+	auto o  = step(b, -9.99, fs, 10.0, 5.0, std::tan(M_PI / 6));
+	EXPECT_TRUE(o.keep);
+	EXPECT_TRUE(b);
+	o = step(b, -10.01, fs, 10.0, 5.0, std::tan(M_PI / 6));
+	EXPECT_FALSE(o.keep);
+	EXPECT_FALSE(b);
+	EXPECT_EQ(o.failure, failureTension);
+}
+
+TEST(Step, ShearBreaksAtCohesionPlusFriction)
+{
+	const double tanMu = std::tan(M_PI / 6), fn = 100.0, c = 20.0;
+	const double limit = c + fn * tanMu; // 77.735 N
+	bool         b     = true;
+	V            fs(limit * 0.999, 0, 0);
+	auto         o = step(b, fn, fs, 10.0, c, tanMu);
+	EXPECT_TRUE(b);
+	EXPECT_EQ(o.failure, failureNone);
+	EXPECT_DOUBLE_EQ(fs[0], limit * 0.999);
+	fs = V(0, limit * 1.001, 0);
+	o  = step(b, fn, fs, 10.0, c, tanMu);
+	EXPECT_FALSE(b);
+	EXPECT_TRUE(o.keep);
+	EXPECT_EQ(o.failure, failureShear);
+	EXPECT_NEAR(fs.norm(), fn * tanMu, 1e-12); // cut to the residual friction
+	EXPECT_NEAR(fs[1], fn * tanMu, 1e-12);     // direction kept
+	EXPECT_NEAR(o.slip, limit * 1.001 - fn * tanMu, 1e-12);
+}
+
+TEST(Step, UnbondedSlidesAtFrictionAndNeverRebonds)
+{
+	const double tanMu = std::tan(M_PI / 6);
+	bool         b     = false;
+	V            fs(1000, 0, 0);
+	auto         o = step(b, 50.0, fs, 1e9, 1e9, tanMu); // huge strengths do not matter once unbonded
+	EXPECT_FALSE(b);
+	EXPECT_NEAR(fs.norm(), 50 * tanMu, 1e-12);
+	EXPECT_EQ(o.failure, failureNone);
+}
+
+TEST(Step, UnbondedTensionRemoved)
+{
+	bool b  = false;
+	V    fs = V::Zero();
+	EXPECT_FALSE(step(b, -1e-9, fs, 10.0, 5.0, 0.5).keep);
+	EXPECT_TRUE(step(b, 0.0, fs, 10.0, 5.0, 0.5).keep);
+}
+
+TEST(Step, ShearBreakUnderTensionRemoves)
+{
+	// bonded in tension (fn = -5 > -tensileLimit) and over its cohesion: breaks in shear, then an unbonded
+	// contact in tension: removed
+	bool b = true;
+	V    fs(30, 0, 0);
+	auto o = step(b, -5.0, fs, 10.0, 20.0, 0.5);
+	EXPECT_EQ(o.failure, failureShear);
+	EXPECT_FALSE(o.keep);
+	EXPECT_NEAR(fs.norm(), 0.0, 1e-15); // no friction without compression
+}
+
+TEST(Step, FrictionTermNeverNegative)
+{
+	EXPECT_DOUBLE_EQ(shearLimit(true, 7.0, -3.0, 0.5), 7.0);
+	EXPECT_DOUBLE_EQ(shearLimit(true, 7.0, 4.0, 0.5), 9.0);
+	EXPECT_DOUBLE_EQ(shearLimit(false, 7.0, 4.0, 0.5), 2.0);
+}
+
+TEST(Energy, SpringEnergy)
+{
+	// 1/2 F^2/k: 100^2/(2*1e4) + 30^2/(2*2e3) = 0.5 + 0.225
+	EXPECT_DOUBLE_EQ(elasticEnergy(1e4, 100.0, 2e3, 900.0), 0.725);
+}
+
+TEST(Validation, NamesTheBadAttribute)
+{
+	const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+	EXPECT_EQ(badMaterialValue(30e9, 0.2, 0.5, 2340., 1e6, 1e6), nullptr);
+	EXPECT_EQ(badMaterialValue(30e9, 0.2, 0.5, 2340., inf, inf), nullptr);
+	EXPECT_STREQ(badMaterialValue(-1., 0.2, 0.5, 2340., 1e6, 1e6), "young");
+	EXPECT_STREQ(badMaterialValue(nan, 0.2, 0.5, 2340., 1e6, 1e6), "young");
+	EXPECT_STREQ(badMaterialValue(30e9, -0.1, 0.5, 2340., 1e6, 1e6), "poisson");
+	EXPECT_STREQ(badMaterialValue(30e9, 0.2, M_PI / 2, 2340., 1e6, 1e6), "frictionAngle");
+	EXPECT_STREQ(badMaterialValue(30e9, 0.2, -0.1, 2340., 1e6, 1e6), "frictionAngle");
+	EXPECT_STREQ(badMaterialValue(30e9, 0.2, 0.5, 0., 1e6, 1e6), "density");
+	EXPECT_STREQ(badMaterialValue(30e9, 0.2, 0.5, 2340., nan, 1e6), "cohesion");
+	EXPECT_STREQ(badMaterialValue(30e9, 0.2, 0.5, 2340., 1e6, -1.), "tensileStrength");
+}

@@ -1,0 +1,21 @@
+"""pytest runs YADE scenes in this one /usr/bin/python3 process, with the plugin loaded from the build folder
+(YADE_CONCRETE_BUILD, default ./build); O.reset() between tests."""
+import os
+import sys
+
+import pytest
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(REPO, "py"))
+from yade_concrete import boot  # noqa: E402
+
+boot.boot()
+
+
+@pytest.fixture(autouse=True)
+def fresh_scene():
+    from yade import O
+
+    O.reset()
+    yield
+    O.reset()

@@ -79,6 +79,25 @@ configure_file(cmake/launcher.in ${CMAKE_BINARY_DIR}/yade-concrete @ONLY
 file(WRITE ${CMAKE_BINARY_DIR}/yade-concrete.env
 	"YADE_PREFIX=${YADE_OVERLAY}\nYADE_PY_DIR=${YADE_pyDir}\nYADE_CONCRETE_PY=${CMAKE_SOURCE_DIR}/py\nYADE_EXECUTABLE=${YADE_executable}\n")
 
+# ABI probe for the tests: AbiCheck.cpp alone, compiled with one define left out, in an overlay of its own;
+# yade_concrete.abi.check() must catch it. (EIGEN_DONT_ALIGN alone changes no layout while EIGEN_DONT_VECTORIZE
+# stays: measured, the probe's sizes and offsets were identical; YADE_MPI moves Scene's members.)
+option(YADE_CONCRETE_ABI_PROBE "build the wrong-ABI probe the tests use" ON)
+set(YADE_CONCRETE_ABI_PROBE_DROP "YADE_MPI" CACHE STRING "defines the ABI probe leaves out")
+if(YADE_CONCRETE_ABI_PROBE)
+	set(_probe_defines ${YADE_defines})
+	list(REMOVE_ITEM _probe_defines ${YADE_CONCRETE_ABI_PROBE_DROP})
+	add_library(yade_concrete_abiprobe SHARED pkg/AbiCheck.cpp)
+	target_include_directories(yade_concrete_abiprobe SYSTEM PRIVATE ${YADE_HEADERS} ${Python3_INCLUDE_DIRS} ${MPI_CXX_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})
+	target_compile_definitions(yade_concrete_abiprobe PRIVATE ${_probe_defines})
+	target_compile_options(yade_concrete_abiprobe PRIVATE ${YADE_flags})
+	target_link_libraries(yade_concrete_abiprobe PRIVATE Eigen3::Eigen OpenMP::OpenMP_CXX ${YADE_libDir}/libyade.so)
+	set_target_properties(yade_concrete_abiprobe PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/abiprobe BUILD_RPATH "${YADE_libDir}")
+	add_custom_command(TARGET yade_concrete_abiprobe POST_BUILD
+		COMMAND bash ${CMAKE_SOURCE_DIR}/cmake/make_overlay.sh ${YADE_libDir} ${CMAKE_BINARY_DIR}/overlay-abiprobe/${YADE_libRel} $<TARGET_FILE:yade_concrete_abiprobe>)
+	file(APPEND ${CMAKE_BINARY_DIR}/yade-concrete.env "YADE_ABIPROBE_PREFIX=${CMAKE_BINARY_DIR}/overlay-abiprobe\nYADE_ABIPROBE_DROP=${YADE_CONCRETE_ABI_PROBE_DROP}\n")
+endif()
+
 install(TARGETS yade_concrete LIBRARY DESTINATION ${YADE_libDir})
 
 # ---- tests ------------------------------------------------------------------------------------------------

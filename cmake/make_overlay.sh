@@ -6,6 +6,9 @@ set -euo pipefail
 src=$1 dst=$2 plugin=$3
 rm -rf "$dst"
 mkdir -p "$dst"
-for f in "$src"/lib*.so; do ln -s "$f" "$dst/$(basename "$f")"; done
+for f in "$src"/lib*.so; do
+	case $(basename "$f") in libyade_concrete*) continue ;; esac # an installed copy of the plugin: the build's own wins
+	ln -s "$f" "$dst/$(basename "$f")"
+done
 ln -s "$src/py" "$dst/py"
 ln -s "$(readlink -f "$plugin")" "$dst/$(basename "$plugin")"

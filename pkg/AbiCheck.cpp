@@ -68,9 +68,13 @@ boost::python::dict ConcreteAbi::readScene()
 	d["dt"]      = s->dt;
 	d["iter"]    = s->iter;
 	d["time"]    = s->time;
-	d["nBodies"] = long(s->bodies->size());
+	// sizes of vectors are pointer arithmetic only: safe to read even through a wrong layout
+	d["nTags"]    = long(s->tags.size());
+	d["nEngines"] = long(s->engines.size());
 	return d;
 }
+
+long ConcreteAbi::countBodies() { return long(theScene()->bodies->size()); }
 
 boost::python::dict ConcreteAbi::readBody(long id)
 {

@@ -13,6 +13,7 @@ class ConcreteAbi : public Serializable {
 public:
 	static boost::python::dict layout();
 	static boost::python::dict readScene();
+	static long                countBodies();
 	static boost::python::dict readBody(long id);
 	static void                writeBody(long id, Vector3r pos, Vector3r vel, Real mass);
 	static void                writeDt(Real dt);
@@ -22,7 +23,8 @@ public:
 		"through that layout. ``yade_concrete.abi.check()`` compares them with YADE's own Python view and names the likely wrong define.",
 		/*attrs*/, /*ctor*/,
 		.def("layout", &ConcreteAbi::layout, "Sizes and field offsets of Scene, Body, State, Interaction, ForceContainer as compiled into the plugin.").staticmethod("layout")
-		.def("readScene", &ConcreteAbi::readScene, "dt, iter, time and number of bodies of O.scene, read by the plugin.").staticmethod("readScene")
+		.def("readScene", &ConcreteAbi::readScene, "dt, iter, time and the lengths of O.tags and O.engines, read by the plugin.").staticmethod("readScene")
+		.def("countBodies", &ConcreteAbi::countBodies, "len(O.bodies), read by the plugin through Scene::bodies.").staticmethod("countBodies")
 		.def("readBody", &ConcreteAbi::readBody, (boost::python::arg("id")), "pos, vel, mass of a body's state, read by the plugin.").staticmethod("readBody")
 		.def("writeBody", &ConcreteAbi::writeBody, (boost::python::arg("id"), boost::python::arg("pos"), boost::python::arg("vel"), boost::python::arg("mass")), "Write pos, vel, mass of a body's state from the plugin.").staticmethod("writeBody")
 		.def("writeDt", &ConcreteAbi::writeDt, (boost::python::arg("dt")), "Write O.dt from the plugin.").staticmethod("writeDt")

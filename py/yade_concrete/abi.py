@@ -62,10 +62,14 @@ def check():
             _fail("Scene", "Scene::dt written by YADE", seen["dt"], O.dt)
         if seen["iter"] != O.iter or seen["time"] != O.time:
             _fail("Scene", "Scene::iter/time", (seen["iter"], seen["time"]), (O.iter, O.time))
+        # members behind the optional ones (YADE_MPI's subdomain): compared before any pointer is followed
+        O.engines = [w.ForceResetter(), w.NewtonIntegrator()]
+        if (seen := w.ConcreteAbi.readScene())["nTags"] != len(O.tags.keys()) or seen["nEngines"] != len(O.engines):
+            _fail("Scene", "lengths of Scene::tags and Scene::engines", (seen["nTags"], seen["nEngines"]), (len(O.tags.keys()), len(O.engines)))
         i = O.bodies.append(utils.sphere((1.5, -2.25, 3.125), 0.5))
         b = O.bodies[i]
         b.state.vel, b.state.mass = (4.5, 5.5, -6.5), 7.25
-        n = w.ConcreteAbi.readScene()["nBodies"]
+        n = w.ConcreteAbi.countBodies()
         if n != len(O.bodies):
             _fail("Scene", "number of bodies", n, len(O.bodies))
         sb = w.ConcreteAbi.readBody(i)

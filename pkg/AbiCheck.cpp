@@ -6,6 +6,7 @@
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
 #include <core/State.hpp>
+#include <lib/factory/ClassFactory.hpp>
 #include <stdexcept>
 
 namespace yade {
@@ -28,6 +29,26 @@ namespace {
 	}
 }
 
+std::string ConcreteAbi::nativeProblem()
+{
+	// Objects made by YADE's own factory (YADE's layout) hold known defaults; read them through ours.
+	static const std::string problem = []() -> std::string {
+		auto scene = boost::dynamic_pointer_cast<Scene>(ClassFactory::instance().createShared("Scene"));
+		auto state = boost::dynamic_pointer_cast<State>(ClassFactory::instance().createShared("State"));
+		if (!scene || !state) return "YADE's class factory made no Scene/State";
+		const std::string fix = ": the plugin was compiled with defines that differ from this YADE's build; reconfigure from scratch "
+		                        "(rm -rf build; cmake -S . -B build) against the installed YADE";
+		if (!(scene->dt == 1e-8 && scene->stopAtIter == 0 && scene->selectedBody == -1))
+			return "yade-concrete ABI mismatch in Scene (defaults of dt/stopAtIter/selectedBody read wrong; likely YADE_OPENGL or YADE_MPI)" + fix;
+		if (!(scene->engines.empty() && !scene->tags.empty() && scene->tags.size() < 100))
+			return "yade-concrete ABI mismatch in Scene (tags/engines behind the MPI members read wrong; likely YADE_MPI)" + fix;
+		if (!(state->densityScaling == -1 && state->mass == 0 && state->isDamped))
+			return "yade-concrete ABI mismatch in State (defaults read wrong; likely EIGEN_DONT_ALIGN / EIGEN_DONT_VECTORIZE)" + fix;
+		return "";
+	}();
+	return problem;
+}
+
 boost::python::dict ConcreteAbi::layout()
 {
 	Scene       scene;
@@ -35,6 +56,8 @@ boost::python::dict ConcreteAbi::layout()
 	State       state;
 	Interaction interaction;
 	boost::python::dict d;
+	d["headersTag"]               = std::string(YADE_CONCRETE_HEADERS_TAG);
+	d["nativeProblem"]            = nativeProblem();
 	d["sizeof_Real"]              = long(sizeof(Real));
 	d["sizeof_Vector3r"]          = long(sizeof(Vector3r));
 	d["sizeof_Quaternionr"]       = long(sizeof(Quaternionr));

@@ -12,6 +12,9 @@ namespace yade {
 class ConcreteAbi : public Serializable {
 public:
 	static boost::python::dict layout();
+	// empty when objects made by YADE's own code read right through the plugin's layout; else what is wrong.
+	// Needs no Python: the Ip2 functor runs it at first use.
+	static std::string         nativeProblem();
 	static boost::python::dict readScene();
 	static long                countBodies();
 	static boost::python::dict readBody(long id);

@@ -1,5 +1,6 @@
 // yade-concrete: YADE functors of the paper's law; the physics is in ConcreteLaw.hpp.
 #include "Concrete.hpp"
+#include "AbiCheck.hpp"
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
 #include <algorithm>
@@ -51,11 +52,13 @@ void Ip2_ConcreteMat_ConcreteMat_ConcretePhys::go(const shared_ptr<Material>& b1
 	// This runs inside InteractionLoop's OpenMP loop, where an exception would terminate yade: a bad material
 	// (set after construction, bypassing ConcreteMat's checks) stops the run with a message instead, and the
 	// contact gets no stiffness, so that nothing non-finite reaches a force.
-	const char* bad1 = badValue(*m1);
-	const char* bad2 = bad1 ? nullptr : badValue(*m2);
-	if (bad1 || bad2 || !geom) {
-		const std::string msg = !geom ? std::string("Ip2_ConcreteMat_ConcreteMat_ConcretePhys needs ScGeom (Ig2_Sphere_Sphere_ScGeom)")
-		                              : badValueMessage(bad1 ? *m1 : *m2, bad1 ? bad1 : bad2);
+	static const std::string abiProblem = ConcreteAbi::nativeProblem(); // once per process (thread-safe static)
+	const char*              bad1       = badValue(*m1);
+	const char*              bad2       = bad1 ? nullptr : badValue(*m2);
+	if (bad1 || bad2 || !geom || !abiProblem.empty()) {
+		const std::string msg = !abiProblem.empty() ? abiProblem
+		        : !geom                             ? std::string("Ip2_ConcreteMat_ConcreteMat_ConcretePhys needs ScGeom (Ig2_Sphere_Sphere_ScGeom)")
+		                                            : badValueMessage(bad1 ? *m1 : *m2, bad1 ? bad1 : bad2);
 #pragma omp critical(concreteIp2Error)
 		{
 			if (materialError.empty()) {

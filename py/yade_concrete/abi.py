@@ -49,6 +49,13 @@ def check():
     from yade import O, utils
 
     lay = w.ConcreteAbi.layout()
+    if lay["headersTag"] != yade.config.version:
+        raise AbiMismatch(
+            f"yade-concrete was compiled against YADE {lay['headersTag']} headers but runs in YADE {yade.config.version}: "
+            "rebuild it against the installed YADE (rm -rf build; cmake -S . -B build && cmake --build build)"
+        )
+    if lay["nativeProblem"]:
+        raise AbiMismatch(lay["nativeProblem"])
     if lay["sizeof_Real"] * 8 != yade.config.highPrecisionBits:
         _fail("Real", "sizeof(Real) in bits", lay["sizeof_Real"] * 8, yade.config.highPrecisionBits)
     if getattr(check, "_done", False):

@@ -1,0 +1,135 @@
+"""Per-step cost of our law against stock CohFrictMat (and CpmMat) on the same bonded packing, in one run.
+
+    /usr/bin/python3 scripts/bench_law.py [--n 5000] [--steps 400] [--repeats 3] [--out bench/law.json]
+
+Each measurement is a fresh `build/yade-concrete -jJ` process (OpenMP threads are fixed when yade starts);
+laws alternate within each repeat so that machine noise hits them alike; the result is the ratio of medians.
+Bonds are unbreakable (huge strengths) so that every law carries the same interactions for the whole run;
+the specimen is loaded by a slow uniform compression so that contacts and shear really change.
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+LAWS = ("concrete", "cohfrict", "cpm")
+
+
+def worker(law, n, steps, range_):
+    import math
+
+    from yade import O, pack
+    from yade import wrapper as w
+
+    R = 2e-3
+    side = R * (n * 4.19 / 0.435) ** (1 / 3)  # cube holding ~n spheres (randomDensePack cut to a box: measured)
+    cache = os.path.join(os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "yade-concrete", "packings")
+    os.makedirs(cache, exist_ok=True)
+    sp = pack.randomDensePack(pack.inAlignedBox((0, 0, 0), (side, side, side)), radius=R, rRelFuzz=0, spheresInCell=2000,
+                              memoizeDb=os.path.join(cache, "bench-cube.sqlite"), returnSpherePack=True, seed=1)
+    E, huge = 30e9, 1e30
+    if law == "concrete":
+        mat = w.ConcreteMat(young=E, poisson=0.2, frictionAngle=math.radians(30), density=2340, tensileStrength=huge, cohesion=huge)
+        ig, ip, lw = w.Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=range_), w.Ip2_ConcreteMat_ConcreteMat_ConcretePhys(), w.Law2_ScGeom_ConcretePhys_Concrete()
+    elif law == "cohfrict":
+        mat = w.CohFrictMat(young=E, poisson=0.2, frictionAngle=math.radians(30), density=2340, normalCohesion=huge, shearCohesion=huge,
+                            isCohesive=True, momentRotationLaw=False, fragile=True)
+        ig = w.Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=range_)
+        ip = w.Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=True, setCohesionOnNewContacts=False)
+        lw = w.Law2_ScGeom6D_CohFrictPhys_CohesionMoment(always_use_moment_law=False)
+    else:
+        mat = w.CpmMat(young=E, poisson=0.2, frictionAngle=math.radians(30), density=2340, sigmaT=huge, epsCrackOnset=1e10, relDuctility=30, neverDamage=True)
+        ig, ip, lw = w.Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=range_), w.Ip2_CpmMat_CpmMat_CpmPhys(), w.Law2_ScGeom_CpmPhys_Cpm()
+    m = O.materials.append(mat)
+    sp.toSimulation(material=m)
+    O.engines = [
+        w.ForceResetter(),
+        w.InsertionSortCollider([w.Bo1_Sphere_Aabb(aabbEnlargeFactor=range_)]),
+        w.InteractionLoop([ig], [ip], [lw]),
+        w.NewtonIntegrator(damping=0.4),
+    ]
+    c = [side / 2] * 3
+    for b in O.bodies:  # slow uniform compression: 1e-3/s
+        b.state.vel = tuple(-1e-3 * (b.state.pos[k] - c[k]) for k in range(3))
+    O.dt = 0.3 * w.PWaveTimeStep() if hasattr(w, "PWaveTimeStep") else 0.3 * __import__("yade.utils").utils.PWaveTimeStep()
+    O.step()
+    O.engines[1].boundDispatcher.functors[0].aabbEnlargeFactor = 1.0
+    O.engines[2].geomDispatcher.functors[0].interactionDetectionFactor = 1.0
+    O.run(50, True)
+    n_intr = sum(1 for i in O.interactions if i.isReal)
+    t0 = time.perf_counter()
+    O.run(steps, True)
+    dt = time.perf_counter() - t0
+    n_intr2 = sum(1 for i in O.interactions if i.isReal)
+    return {"law": law, "n": len(O.bodies), "steps": steps, "wall_s": dt, "steps_per_s": steps / dt,
+            "interactions": n_intr, "interactions_end": n_intr2}
+
+
+def measure(law, threads, n, steps, range_):
+    cmd = [os.path.join(REPO, "build", "yade-concrete"), f"-j{threads}", "-n", "-x", __file__, "--worker", law, "--n", str(n),
+           "--steps", str(steps), "--range", str(range_)]
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
+    for line in r.stdout.splitlines():
+        if line.startswith("BENCH "):
+            return json.loads(line[6:])
+    raise RuntimeError(f"benchmark worker failed ({law}, -j{threads}):\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--n", type=int, default=5000)
+    ap.add_argument("--steps", type=int, default=400)
+    ap.add_argument("--range", type=float, default=1.5, help="bonding range (interaction detection factor at bonding)")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--threads", default="1,2")
+    ap.add_argument("--laws", default=",".join(LAWS))
+    ap.add_argument("--out", default=os.path.join(REPO, "bench", "law.json"))
+    ap.add_argument("--worker")
+    a = ap.parse_args(sys.argv[1:])
+    if a.worker:
+        print("BENCH " + json.dumps(worker(a.worker, a.n, a.steps, a.range)), flush=True)
+        return
+    laws = a.laws.split(",")
+    res = {}
+    for j in map(int, a.threads.split(",")):
+        for rep in range(a.repeats):
+            order = laws if rep % 2 == 0 else laws[::-1]
+            for law in order:
+                r = measure(law, j, a.n, a.steps, a.range)
+                res.setdefault((law, j), []).append(r)
+                print(f"-j{j} {law:9s} {r['steps_per_s']:8.1f} steps/s  ({r['n']} spheres, {r['interactions']} interactions)", flush=True)
+    table = []
+    for j in map(int, a.threads.split(",")):
+        ref = statistics.median(r["steps_per_s"] for r in res[("cohfrict", j)]) if ("cohfrict", j) in res else None
+        for law in laws:
+            med = statistics.median(r["steps_per_s"] for r in res[(law, j)])
+            row = {"threads": j, "law": law, "steps_per_s": round(med, 1), "n": res[(law, j)][0]["n"],
+                   "interactions": res[(law, j)][0]["interactions"],
+                   "step_cost_vs_cohfrict": round(ref / med, 3) if ref else None}
+            table.append(row)
+    for law in laws:
+        if (law, 1) in res and (law, 2) in res:
+            s1 = statistics.median(r["steps_per_s"] for r in res[(law, 1)])
+            s2 = statistics.median(r["steps_per_s"] for r in res[(law, 2)])
+            table.append({"law": law, "speedup_j2_over_j1": round(s2 / s1, 3)})
+    os.makedirs(os.path.dirname(a.out), exist_ok=True)
+    tmp = a.out + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump({"command": " ".join(["scripts/bench_law.py"] + sys.argv[1:]), "machine_cores": os.cpu_count(), "table": table}, f, indent=1)
+    os.replace(tmp, a.out)
+    print("\n| threads | law | steps/s | step cost / CohFrictMat's |\n|---|---|---|---|")
+    for row in table:
+        if "steps_per_s" in row:
+            print(f"| {row['threads']} | {row['law']} | {row['steps_per_s']} | {row['step_cost_vs_cohfrict']} |")
+    for row in table:
+        if "speedup_j2_over_j1" in row:
+            print(f"-j2 / -j1 speed-up, {row['law']}: {row['speedup_j2_over_j1']}")
+
+
+if __name__ == "__main__":
+    main()

@@ -9,7 +9,7 @@
 
 namespace yade {
 
-YADE_PLUGIN((ConcreteMat)(ConcretePhys)(Ip2_ConcreteMat_ConcreteMat_ConcretePhys)(Law2_ScGeom_ConcretePhys_Concrete));
+YADE_PLUGIN((ConcreteMat)(ConcretePhys)(Ip2_ConcreteMat_ConcreteMat_ConcretePhys)(ConcreteConfinement)(Law2_ScGeom_ConcretePhys_Concrete));
 CREATE_LOGGER(Ip2_ConcreteMat_ConcreteMat_ConcretePhys);
 CREATE_LOGGER(Law2_ScGeom_ConcretePhys_Concrete);
 
@@ -77,6 +77,11 @@ void Ip2_ConcreteMat_ConcreteMat_ConcretePhys::go(const shared_ptr<Material>& b1
 	phys->tensileLimit           = yade_concrete::bondLimit<Real>(m1->tensileStrength, m2->tensileStrength, R1, R2);
 	phys->cohesionLimit          = yade_concrete::bondLimit<Real>(m1->cohesion, m2->cohesion, R1, R2);
 	phys->bonded                 = cohesiveThresholdIter < 0 || scene->iter < cohesiveThresholdIter;
+	if (weibullModulus > 0) {
+		const Real f = yade_concrete::weibullFactor(yade_concrete::pairUniform(I->getId1(), I->getId2(), weibullSeed), double(weibullModulus));
+		phys->tensileLimit *= f;
+		phys->cohesionLimit *= f;
+	}
 	if (phys->bonded) {
 		phys->refPenetration = geom->penetrationDepth;
 #pragma omp atomic
@@ -90,21 +95,52 @@ bool Law2_ScGeom_ConcretePhys_Concrete::go(shared_ptr<IGeom>& ig, shared_ptr<IPh
 	// contains only the code its features need.
 	ScGeom*       geom = static_cast<ScGeom*>(ig.get());
 	ConcretePhys* phys = static_cast<ConcretePhys*>(ip.get());
-	switch ((scene->trackEnergy ? 1 : 0) | (recordEvents ? 2 : 0)) {
-		case 0: return goImpl<false, false>(geom, phys, I);
-		case 1: return goImpl<true, false>(geom, phys, I);
-		case 2: return goImpl<false, true>(geom, phys, I);
-		default: return goImpl<true, true>(geom, phys, I);
+	switch ((scene->trackEnergy ? 1 : 0) | (recordEvents ? 2 : 0) | (confinementFactor > 0 && confinement ? 4 : 0)) {
+		case 0: return goImpl<false, false, false>(geom, phys, I);
+		case 1: return goImpl<true, false, false>(geom, phys, I);
+		case 2: return goImpl<false, true, false>(geom, phys, I);
+		case 3: return goImpl<true, true, false>(geom, phys, I);
+		case 4: return goImpl<false, false, true>(geom, phys, I);
+		case 5: return goImpl<true, false, true>(geom, phys, I);
+		case 6: return goImpl<false, true, true>(geom, phys, I);
+		default: return goImpl<true, true, true>(geom, phys, I);
 	}
 }
 
-template <bool TrackEnergy, bool RecordEvents> bool Law2_ScGeom_ConcretePhys_Concrete::goImpl(ScGeom* geom, ConcretePhys* phys, Interaction* I)
+void ConcreteConfinement::action()
+{
+	const size_t n = scene->bodies->size();
+	meanStress.assign(n, 0);
+	for (const auto& I : *scene->interactions) {
+		if (!I->isReal()) continue;
+		const ConcretePhys* p = dynamic_cast<const ConcretePhys*>(I->phys.get());
+		if (!p) continue;
+		const ScGeom* g  = static_cast<const ScGeom*>(I->geom.get());
+		const Real    fn = p->normalForce.dot(g->normal);
+		const Real    h  = 0.5 * g->penetrationDepth;
+		meanStress[I->getId1()] += yade_concrete::meanStressShare(fn, Real(g->radius1 - h), Real(g->radius1));
+		meanStress[I->getId2()] += yade_concrete::meanStressShare(fn, Real(g->radius2 - h), Real(g->radius2));
+	}
+}
+
+template <bool TrackEnergy, bool RecordEvents, bool Confinement>
+bool Law2_ScGeom_ConcretePhys_Concrete::goImpl(ScGeom* geom, ConcretePhys* phys, Interaction* I)
 {
 	const Real fn = yade_concrete::normalForce(phys->kn, geom->penetrationDepth, phys->refPenetration);
 	Vector3r&  fs = geom->rotate(phys->shearForce);
 	fs -= phys->ks * geom->shearIncrement();
-	const bool                  wasBonded = phys->bonded;
-	const yade_concrete::Outcome out      = yade_concrete::step(phys->bonded, fn, fs, phys->tensileLimit, phys->cohesionLimit, phys->tangensOfFrictionAngle);
+	Real tensileLimit = phys->tensileLimit, cohesionLimit = phys->cohesionLimit;
+	if (Confinement && phys->bonded) {
+		const std::vector<Real>& ms = confinement->meanStress;
+		const size_t             i1 = I->getId1(), i2 = I->getId2();
+		if (i1 < ms.size() && i2 < ms.size()) {
+			const Real rmin = math::min(geom->radius1, geom->radius2);
+			tensileLimit    = yade_concrete::confinedLimit(tensileLimit, confinementFactor, rmin, ms[i1], ms[i2]);
+			cohesionLimit   = yade_concrete::confinedLimit(cohesionLimit, confinementFactor, rmin, ms[i1], ms[i2]);
+		}
+	}
+	const bool                   wasBonded = phys->bonded;
+	const yade_concrete::Outcome out       = yade_concrete::step(phys->bonded, fn, fs, tensileLimit, cohesionLimit, phys->tangensOfFrictionAngle);
 	if (!(math::isfinite(fn) && math::isfinite(fs[0] + fs[1] + fs[2]))) {
 #pragma omp critical(concreteLaw2Error)
 		{

@@ -5,6 +5,7 @@
 
 #include "ConcreteLaw.hpp"
 #include <core/Dispatching.hpp>
+#include <core/GlobalEngine.hpp>
 #include <pkg/common/ElastMat.hpp>
 #include <pkg/dem/FrictPhys.hpp>
 #include <pkg/dem/ScGeom.hpp>
@@ -81,6 +82,8 @@ public:
 		":yref:`Ig2_Sphere_Sphere_ScGeom.interactionDetectionFactor` > 1 for the first step, then back to 1.",
 		((long, cohesiveThresholdIter, 10, , "Contacts created before this iteration are bonded, later ones never. Negative: always bond; 0: never."))
 		((long, bondsMade, 0, , "Number of bonds this functor has made (atomic counter)."))
+		((Real, weibullModulus, 0, , "Strength scatter (off when 0): each bond's :yref:`tensileLimit<ConcretePhys.tensileLimit>` and :yref:`cohesionLimit<ConcretePhys.cohesionLimit>` are multiplied by one Weibull variate of this modulus, scaled to mean 1, drawn from a hash of the two ids and :yref:`weibullSeed<Ip2_ConcreteMat_ConcreteMat_ConcretePhys.weibullSeed>` (the same for any thread, order or reload)."))
+		((long, weibullSeed, 0, , "Seed of the strength scatter."))
 		((string, materialError, "", Attr::readonly, "Set (and the simulation stopped) when the functor met an invalid :yref:`ConcreteMat`; empty otherwise."))
 	);
 	// clang-format on
@@ -88,10 +91,25 @@ public:
 REGISTER_SERIALIZABLE(Ip2_ConcreteMat_ConcreteMat_ConcretePhys);
 
 // clang-format off
+class ConcreteConfinement : public GlobalEngine {
+public:
+	void action() override;
+	YADE_CLASS_BASE_DOC_ATTRS(ConcreteConfinement, GlobalEngine,
+		"Mean compressive stress of every particle from its :yref:`ConcretePhys` contacts (yade-concrete plugin), for the "
+		"confinement option of :yref:`Law2_ScGeom_ConcretePhys_Concrete` (its :yref:`confinement<Law2_ScGeom_ConcretePhys_Concrete.confinement>`). "
+		"Place it before :yref:`InteractionLoop`: it reads the forces of the previous step, "
+		"$\\sigma_i=\\sum_c \\max(F_n,0)\\,l_c/(3V_i)$ with $l_c$ the branch length and $V_i=\\frac{4}{3}\\pi R_i^3$.",
+		((std::vector<Real>, meanStress, , (Attr::readonly | Attr::noSave), "Mean compressive stress of each body [Pa], indexed by id (recomputed every step from the saved forces)."))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(ConcreteConfinement);
+
+// clang-format off
 class Law2_ScGeom_ConcretePhys_Concrete : public LawFunctor {
 public:
 	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
-	template <bool TrackEnergy, bool RecordEvents> bool goImpl(ScGeom* geom, ConcretePhys* phys, Interaction* I);
+	template <bool TrackEnergy, bool RecordEvents, bool Confinement> bool goImpl(ScGeom* geom, ConcretePhys* phys, Interaction* I);
 	Real                            elasticEnergy() const;
 	long                            countBonds() const;
 	boost::python::dict             pyBreakEvents() const;
@@ -116,6 +134,8 @@ public:
 		((long, bondsBrokenTension, 0, , "Bonds broken in tension so far (atomic counter, -j safe)."))
 		((long, bondsBrokenShear, 0, , "Bonds broken in shear so far (atomic counter, -j safe)."))
 		((std::vector<Real>, breakEventData, , , "Break events, 10 numbers each: iter, time, id1, id2, contact point x, y, z, failureMode, normal force (positive compressive), shear force norm at break. Read it as arrays with ``breakEvents()``."))
+		((Real, confinementFactor, 0, , "Confinement option (off when 0): a bond's tensile and cohesive limits grow by $\\beta R_{min}^2\\sigma_m$, $\\sigma_m$ the smaller mean compressive stress of its two particles from :yref:`confinement<Law2_ScGeom_ConcretePhys_Concrete.confinement>`; $\\beta$ is this factor."))
+		((shared_ptr<ConcreteConfinement>, confinement, , , "The :yref:`ConcreteConfinement` engine (also in O.engines, before InteractionLoop) whose particle stresses the confinement option uses."))
 		((string, numericError, "", Attr::readonly, "Set (and the simulation stopped) when a non-finite force appeared: usually a time step above the critical one."))
 		((int, elastPotentialIx, -1, (Attr::hidden | Attr::noSave), "Index in O.energy"))
 		((int, plastDissipIx, -1, (Attr::hidden | Attr::noSave), "Index in O.energy"))

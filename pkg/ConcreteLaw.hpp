@@ -97,6 +97,45 @@ template <class Real, class Vec3> inline Outcome step(bool& bonded, Real fn, Vec
 	return out;
 }
 
+// ---- optional sub-models (each off by default; a scene that does not use one pays nothing for it) -------------
+
+// Confinement: a bond's tensile and cohesive limits grow with the mean compressive stress of its particles,
+//   F_eff = F + beta * Rmin^2 * sigma_m,   sigma_m = min(sigma_a, sigma_b), each sigma_i >= 0 (compression),
+// sigma_i = sum over the particle's contacts of max(Fn, 0) * l / (3 V_i) (l the branch length, V_i = 4/3 pi R_i^3),
+// the particle's mean stress from its contact forces, taken from the previous step.
+template <class Real> inline Real confinedLimit(Real limit, Real beta, Real rmin, Real sigmaA, Real sigmaB)
+{
+	Real s = sigmaA < sigmaB ? sigmaA : sigmaB;
+	if (!(s > 0)) s = 0;
+	return limit + beta * rmin * rmin * s;
+}
+
+// One contact's share of a particle's mean stress: max(Fn, 0) l / (3 V) with V = 4/3 pi R^3.
+template <class Real> inline Real meanStressShare(Real fn, Real branch, Real radius)
+{
+	const Real pi = Real(3.14159265358979323846);
+	return fn > 0 ? fn * branch / (4 * pi * radius * radius * radius) : Real(0);
+}
+
+// Strength scatter: a bond's limits times a Weibull factor of modulus m and mean 1, drawn from a hash of the
+// pair's ids and a seed, so that it is the same whatever the thread, the order of creation or a reload.
+inline unsigned long long splitmix64(unsigned long long x)
+{
+	x += 0x9E3779B97F4A7C15ULL;
+	x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+	x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+	return x ^ (x >> 31);
+}
+// uniform in (0, 1), symmetric in the two ids
+inline double pairUniform(long id1, long id2, long seed)
+{
+	const unsigned long long a = (unsigned long long)(id1 < id2 ? id1 : id2), b = (unsigned long long)(id1 < id2 ? id2 : id1);
+	const unsigned long long h = splitmix64(splitmix64(splitmix64((unsigned long long)seed) ^ a) ^ b);
+	return (double(h >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+}
+// Weibull variate of modulus m scaled to mean 1: (-ln(1-u))^(1/m) / Gamma(1 + 1/m)
+inline double weibullFactor(double u, double m) { return std::pow(-std::log1p(-u), 1.0 / m) / std::tgamma(1.0 + 1.0 / m); }
+
 // Checks of material values; each returns the name of the first bad attribute, or nullptr.
 // young: finite and > 0; poisson (the Ks/Kn ratio): finite and >= 0; frictionAngle in [0, pi/2);
 // density finite and > 0; cohesion and tensileStrength finite and >= 0 (+inf is allowed: unbreakable).

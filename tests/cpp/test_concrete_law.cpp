@@ -135,3 +135,50 @@ TEST(Validation, NamesTheBadAttribute)
 	EXPECT_STREQ(badMaterialValue(30e9, 0.2, 0.5, 2340., nan, 1e6), "cohesion");
 	EXPECT_STREQ(badMaterialValue(30e9, 0.2, 0.5, 2340., 1e6, -1.), "tensileStrength");
 }
+
+TEST(Confinement, LimitGrowsWithSmallerMeanStress)
+{
+	// 10 N + 0.5 * (1e-3)^2 * min(4 MPa, 6 MPa) = 10 + 2 = 12 N
+	EXPECT_DOUBLE_EQ(confinedLimit(10.0, 0.5, 1e-3, 6e6, 4e6), 12.0);
+	EXPECT_DOUBLE_EQ(confinedLimit(10.0, 0.5, 1e-3, -6e6, 4e6), 10.0); // tension gives nothing
+	EXPECT_DOUBLE_EQ(confinedLimit(10.0, 0.0, 1e-3, 6e6, 4e6), 10.0);
+}
+
+TEST(Confinement, MeanStressOfIsotropicallyLoadedSphere)
+{
+	// 6 contacts of force F at branch R on a sphere: sigma = 6 F R / (3 * 4/3 pi R^3) = 6F / (4 pi R^2)
+	const double F = 3.0, R = 2e-3;
+	double       s = 0;
+	for (int k = 0; k < 6; ++k)
+		s += meanStressShare(F, R, R);
+	EXPECT_NEAR(s, 6 * F / (4 * M_PI * R * R), 1e-9);
+	EXPECT_EQ(meanStressShare(-F, R, R), 0.0);
+}
+
+TEST(Scatter, PairUniformIsSymmetricDeterministicAndUniform)
+{
+	EXPECT_EQ(pairUniform(3, 7, 1), pairUniform(7, 3, 1));
+	EXPECT_NE(pairUniform(3, 7, 1), pairUniform(3, 7, 2));
+	double sum = 0, sum2 = 0;
+	const int n = 100000;
+	for (int i = 0; i < n; ++i) {
+		const double u = pairUniform(i, i + 1, 5);
+		ASSERT_GT(u, 0.0);
+		ASSERT_LT(u, 1.0);
+		sum += u;
+		sum2 += u * u;
+	}
+	EXPECT_NEAR(sum / n, 0.5, 0.005);               // uniform: mean 1/2
+	EXPECT_NEAR(sum2 / n - 0.25, 1.0 / 12, 0.002);  // variance 1/12
+}
+
+TEST(Scatter, WeibullFactorHasMeanOne)
+{
+	// inverse CDF at the median: (ln 2)^(1/m) / Gamma(1 + 1/m); mean over a fine grid of u is 1
+	EXPECT_NEAR(weibullFactor(0.5, 1.0), std::log(2.0), 1e-12); // m = 1: exponential of mean 1
+	double    mean = 0;
+	const int n    = 200000;
+	for (int i = 0; i < n; ++i)
+		mean += weibullFactor((i + 0.5) / n, 6.0);
+	EXPECT_NEAR(mean / n, 1.0, 1e-3);
+}

@@ -51,8 +51,11 @@ def engines(bond_range=1.0, threshold=10):
 def bond_first_step(bond_range):
     """Bond within `bond_range` at the first step, then back to contact detection at touching (as YADE's concrete examples)."""
     O.step()
-    O.engines[1].boundDispatcher.functors[0].aabbEnlargeFactor = 1.0
-    O.engines[2].geomDispatcher.functors[0].interactionDetectionFactor = 1.0
+    for e in O.engines:
+        if isinstance(e, InsertionSortCollider):
+            e.boundDispatcher.functors[0].aabbEnlargeFactor = 1.0
+        if isinstance(e, InteractionLoop):
+            e.geomDispatcher.functors[0].interactionDetectionFactor = 1.0
 
 
 def two_spheres(dist, R1=1e-3, R2=1e-3, mat=None, bond_range=1.05, threshold=10):
@@ -272,3 +275,71 @@ def test_bad_modulus_set_after_construction_stops_at_ip2_without_nan():
     for b in O.bodies:
         f = O.forces.f(b.id)
         assert all(math.isfinite(x) for x in f)
+
+
+def test_confinement_raises_tensile_limit_by_beta_R2_sigma():
+    """A-D bonded along x, each squeezed along z by B (on A) and E (on D); D and E then pulled along x.
+    A and D each carry one compressive contact, Fn = kn delta at branch l = R - u/2 (u its overlap): their mean
+    stress is Fn l / (3 * 4/3 pi R^3), and the A-D bond must break at T R^2 + beta R^2 sigma."""
+    from yade.wrapper import ConcreteConfinement
+
+    R, beta, delta = 1e-3, 0.8, 2e-6
+    m = material()
+    ids = [O.bodies.append(utils.sphere(p, R, material=m, fixed=True)) for p in
+           [(0, 0, 0), (2 * R - 1e-9, 0, 0), (0, 0, 2 * R - 1e-9), (2 * R - 1e-9, 0, 2 * R - 1e-9)]]
+    A, D, B, Ebody = ids
+    engines(1.05)
+    conf = ConcreteConfinement()
+    O.engines = O.engines[:2] + [conf] + O.engines[2:]
+    law = O.engines[3].lawDispatcher.functors[0]
+    law.confinement, law.confinementFactor = conf, beta
+    O.dt = 1e-7
+    bond_first_step(1.05)
+    for b in (B, Ebody):  # squeeze: delta in 100 steps
+        O.bodies[b].state.vel = (0, 0, -delta / (100 * O.dt))
+    O.run(100, True)
+    for b in (B, Ebody):
+        O.bodies[b].state.vel = (0, 0, 0)
+    O.run(2, True)
+    iz = O.interactions[A, B]
+    fz = iz.phys.normalForce.dot(iz.geom.normal)
+    assert fz == pytest.approx(iz.phys.kn * delta, rel=1e-6)
+    sigma = fz * (R - iz.geom.penetrationDepth / 2) / (4 * math.pi * R**3)
+    assert conf.meanStress[A] == pytest.approx(sigma, rel=1e-9)
+    limit = iz.phys.tensileLimit + beta * R**2 * sigma
+    kn_ad = O.interactions[A, D].phys.kn
+    v = 1e-3
+    for b in (D, Ebody):
+        O.bodies[b].state.vel = (v, 0, 0)
+    peak = 0.0
+    for _ in range(5000):
+        O.step()
+        if not (O.interactions.has(A, D) and O.interactions[A, D].isReal):
+            break
+        i = O.interactions[A, D]
+        peak = max(peak, -i.phys.normalForce.dot(i.geom.normal))
+    else:
+        pytest.fail("the confined bond never broke")
+    assert limit - kn_ad * v * O.dt * 2 <= peak <= limit
+    assert peak > 1.5 * iz.phys.tensileLimit  # the option did something
+
+
+def _splitmix64(x):
+    M = (1 << 64) - 1
+    x = (x + 0x9E3779B97F4A7C15) & M
+    x = ((x ^ (x >> 30)) * 0xBF58476D1CE4E5B9) & M
+    x = ((x ^ (x >> 27)) * 0x94D049BB133111EB) & M
+    return x ^ (x >> 31)
+
+
+def test_weibull_scatter_of_bond_strength():
+    m_w, seed = 4.0, 7
+    two_spheres(2e-3 - 1e-9)
+    ip2 = O.engines[2].physDispatcher.functors[0]
+    ip2.weibullModulus, ip2.weibullSeed = m_w, seed
+    bond_first_step(1.05)
+    h = _splitmix64(_splitmix64(_splitmix64(seed) ^ 0) ^ 1)
+    u = ((h >> 11) + 0.5) / 2.0**53
+    f = (-math.log1p(-u)) ** (1 / m_w) / math.gamma(1 + 1 / m_w)
+    assert phys().tensileLimit == pytest.approx(T * 1e-6 * f, rel=1e-12)
+    assert phys().cohesionLimit == pytest.approx(C * 1e-6 * f, rel=1e-12)

@@ -10,3 +10,9 @@ From Debian's /usr/bin/python3, ``yade_concrete.boot.boot()`` starts YADE with t
 from . import abi  # noqa: F401
 
 __all__ = ["abi"]
+
+# the lab tests (issue 4): yade_concrete.compression(grade='C25', n=2000) builds O's scene; O.run() runs it
+from . import params  # noqa: E402,F401
+from .scene import brazilian, build, compression, run  # noqa: E402,F401
+
+__all__ += ["params", "compression", "brazilian", "build", "run"]

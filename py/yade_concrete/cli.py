@@ -1,0 +1,62 @@
+"""Command line of scripts/compression.py and scripts/brazilian.py (thin: parse, then call the package).
+
+Also reads a yade-batch parameter table (yade.utils.readParamsFromTable) when run by yade-batch: its columns
+are Params field names (grade, law, n, radius, seed, strain_rate, damping, out, ...; strings quoted, as the
+table values are Python expressions)."""
+import argparse
+import dataclasses
+import os
+import sys
+import time
+
+from . import params as P
+
+
+def parser(test):
+    ap = argparse.ArgumentParser(prog=f"{test}.py", description=f"yade-concrete: the paper's {test} test as a YADE scene")
+    ap.add_argument("--grade", default="C25", help="C20, C25 or C30 (default C25)")
+    ap.add_argument("--law", default="concrete", help="concrete (ours, default), cohfrict or cpm")
+    ap.add_argument("--preset", default=None, help=f"one of {sorted(P.PRESETS)}")
+    ap.add_argument("--out", default=None, help="run folder (default runs/<test>-<grade>-<law>-n<N>-s<seed>-<time>)")
+    ap.add_argument("--vtk", type=int, default=0, help="VTKRecorder period in steps (0: no VTK)")
+    ap.add_argument("--no-plots", action="store_true")
+    ap.add_argument("--max-steps", type=int, default=None)
+    types = {f.name: f.type for f in dataclasses.fields(P.Params)}
+    for name in ("n", "radius", "diameter", "aspect", "size_spread", "seed", "strain_rate", "damping", "young", "poisson", "friction_angle",
+                 "density", "cohesion", "tensile_strength", "bond_range", "dt_safety", "stop_fraction", "strain_limit", "sample_every",
+                 "platen_friction", "platen_young", "cpm_rel_ductility", "agree_tol"):
+        t = types[name]
+        conv = int if t in (int, "int") or name in ("n", "seed", "sample_every") else float
+        ap.add_argument(P.cli_flag(name), dest=name, type=conv, default=None)
+    return ap
+
+
+def main(test, argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    ap = parser(test)
+    a = vars(ap.parse_args(argv))
+    if os.environ.get("YADE_BATCH"):
+        from yade import utils
+
+        defaults = {k: v for k, v in a.items()}
+        utils.readParamsFromTable(noTableOk=True, unknownOk=False, **defaults)
+        from yade.params import table
+
+        a.update({k: getattr(table, k) for k in defaults})
+    max_steps = a.pop("max_steps")
+    plots = not a.pop("no_plots")
+    try:
+        p = P.resolve(test=test, plots=plots, **a)
+        out = p.out or os.path.join("runs", f"{test}-{p.grade}-{p.law}-n{P.estimate_n(p)}-s{p.seed}-{time.strftime('%Y%m%d-%H%M%S')}")
+        from . import output, scene
+
+        output.check_out(out)
+    except P.ParamError as e:
+        print(f"{test}.py: error: {e}", file=sys.stderr)
+        sys.exit(2)
+    p.out = out
+    t = scene.LabTest(p, out=out)
+    print(f"[yade-concrete] {test} {p.grade} law={p.law}: {len(t.ids)} spheres, D={t.D*1e3:.1f} mm H={t.H*1e3:.1f} mm, "
+          f"porosity {t.pk['porosity']:.3f}, bonds/sphere {t.coordination:.2f}, output {out}", flush=True)
+    res = scene.run(t, max_steps)
+    return res

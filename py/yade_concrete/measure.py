@@ -1,0 +1,121 @@
+"""Measures of a run, as plain functions of plain data (numpy arrays, floats); no YADE here.
+
+Sign convention: compressive stress and strain positive.
+
+* stress  = platen force / area (compression: A = pi D^2/4; splitting: the series' "stress" is the splitting
+  tensile stress 2P/(pi L D) of the current force P).
+* strain  = platen displacement / initial length (H, or D for splitting) and, second estimate, the "gauge"
+  strain from mean particle positions in two bands away from the platens (compression: 0.2-0.3 H and 0.7-0.8 H,
+  i.e. a gauge length ~0.5 H centred, like the compressometer of ASTM C469). The gauge strain excludes the
+  platen-contact compliance.
+* fc' = the largest stress among the samples where both platen forces agree within agree_tol (at collapse one
+  platen's force spikes for 2-3 samples, MEASURED.md); eps_peak the platen strain there.
+* E   = chord between 10 % and 40 % of the peak on the rising branch (strains interpolated linearly).
+  ASTM C469 uses the chord from the stress at 50 microstrain to 40 % of the peak: the same 40 % end, and a start
+  that depends on E (50e-6 * 25 GPa = 1.25 MPa = 4 % of a C25 fc'). On a linear pre-peak curve they coincide;
+  the 10 % start is independent of the modulus and skips platen seating. Both are reported (E_c469_GPa).
+* ft  = 2 P_max / (pi L D) (the paper's eq. (2) has lost its pi; ASTM C496 has it).
+* per-particle damage = 1 - (intact bonds now)/(bonds at the start), 0 for a particle that had none.
+"""
+import math
+
+import numpy as np
+
+
+def splitting_stress(P, L, D):
+    """Brazilian splitting tensile stress [Pa] for a line load P [N] on a cylinder of length L and diameter D [m]."""
+    return 2.0 * P / (math.pi * L * D)
+
+
+def peak(stress, f1, f2, agree_tol=0.1):
+    """(index, value) of the peak stress among samples whose two platen forces agree; (None, 0) if none."""
+    s = np.asarray(stress, float)
+    f1, f2 = np.abs(np.asarray(f1, float)), np.abs(np.asarray(f2, float))
+    ok = np.abs(f1 - f2) <= agree_tol * np.maximum(np.maximum(f1, f2), 1e-300)
+    if not ok.any():
+        return None, 0.0
+    i = int(np.argmax(np.where(ok, s, -np.inf)))
+    return i, float(s[i])
+
+
+def _strain_at(strain, stress, level, upto):
+    """Strain where the rising branch (samples 0..upto) first reaches `level`, interpolated linearly."""
+    e, s = np.asarray(strain[: upto + 1], float), np.asarray(stress[: upto + 1], float)
+    k = np.nonzero(s >= level)[0]
+    if len(k) == 0:
+        return math.nan
+    k = int(k[0])
+    if k == 0:
+        return float(e[0])
+    s0, s1 = s[k - 1], s[k]
+    return float(e[k - 1] + (level - s0) * (e[k] - e[k - 1]) / (s1 - s0))
+
+
+def chord_modulus(strain, stress, i_peak, lo=0.1, hi=0.4):
+    """E [Pa] as the chord between lo and hi of the peak stress on the branch up to the peak."""
+    if i_peak is None:
+        return math.nan
+    fc = stress[i_peak]
+    e1, e2 = _strain_at(strain, stress, lo * fc, i_peak), _strain_at(strain, stress, hi * fc, i_peak)
+    if not (e2 > e1):
+        return math.nan
+    return (hi - lo) * fc / (e2 - e1)
+
+
+def c469_modulus(strain, stress, i_peak, eps1=50e-6):
+    """ASTM C469 chord: from the stress at eps1 = 50 microstrain to 40 % of the peak."""
+    if i_peak is None:
+        return math.nan
+    e, s = np.asarray(strain[: i_peak + 1], float), np.asarray(stress[: i_peak + 1], float)
+    if e[-1] <= eps1:
+        return math.nan
+    s1 = float(np.interp(eps1, e, s))
+    s2 = 0.4 * stress[i_peak]
+    e2 = _strain_at(strain, stress, s2, i_peak)
+    return (s2 - s1) / (e2 - eps1) if e2 > eps1 else math.nan
+
+
+def voigt_modulus(kn, l2, volume, alpha):
+    """Affine (Voigt) Young's modulus of a random isotropic bond network, the classical micromechanical estimate
+    (e.g. Chang & Misra 1990; Liao et al. 1997): with bonds of normal stiffness kn_c, length l_c, ks = alpha kn,
+
+        lambda = S (1 - alpha) / 15,  mu = S (2 + 3 alpha) / 30,  S = sum_c kn_c l_c^2 / V
+        E = S (2 + 3 alpha) / (3 (4 + alpha)),  nu = (1 - alpha) / (4 + alpha).
+
+    For touching equal spheres (l = 2R, kn = E_c R) this is E = E_c Z (1-n) (2+3a) / (2 pi (4+a)) with Z the
+    bonds per sphere and n the porosity. The affine field is kinematically admissible, so for springs without
+    prestress this is an upper bound of the stiffness; the measured E is below it by the non-affine relaxation."""
+    S = float(np.sum(np.asarray(kn) * np.asarray(l2))) / volume
+    return S * (2 + 3 * alpha) / (3 * (4 + alpha))
+
+
+def voigt_modulus_from_packing(young, Z, porosity, alpha):
+    """The same estimate for contact bonds (l = 2R, kn = E_c R) from coordination and porosity only."""
+    return young * Z * (1 - porosity) * (2 + 3 * alpha) / (2 * math.pi * (4 + alpha))
+
+
+def damage(initial_counts, current_counts):
+    ini = np.asarray(initial_counts, float)
+    cur = np.asarray(current_counts, float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        d = np.where(ini > 0, 1.0 - cur / np.maximum(ini, 1), 0.0)
+    return np.clip(d, 0.0, 1.0)
+
+
+def summarize(series, p, extra):
+    """The figures of a run from its series (dict of lists)."""
+    s = {k: np.asarray(v, float) for k, v in series.items()}
+    i, val = peak(s["stress"], s["force_1"], s["force_2"], p.agree_tol)
+    out = dict(i_peak=i)
+    if p.test == "compression":
+        out["fc_MPa"] = val / 1e6
+        out["E_GPa"] = chord_modulus(s["strain_gauge"], s["stress"], i) / 1e9
+        out["E_platen_GPa"] = chord_modulus(s["strain"], s["stress"], i) / 1e9
+        out["E_c469_GPa"] = c469_modulus(s["strain_gauge"], s["stress"], i) / 1e9
+    else:
+        out["ft_MPa"] = val / 1e6
+        out["P_max_N"] = float(0.5 * (abs(s["force_1"][i]) + abs(s["force_2"][i]))) if i is not None else math.nan
+    out["eps_peak"] = float(s["strain"][i]) if i is not None else math.nan
+    out["eps_peak_gauge"] = float(s["strain_gauge"][i]) if i is not None else math.nan
+    out.update(extra)
+    return out

@@ -1,0 +1,278 @@
+"""Parameters of one run: grades, presets, validation, and the one place that maps names.
+
+One name per concept (DESIGN.md): the C++ attribute (camelCase), the Python field (snake_case), the CLI flag
+(--kebab-case) and the CSV/JSON key (snake_case) are derived from each other here and nowhere else:
+
+    C++ (ConcreteMat)   Python / JSON / CSV     CLI
+    young               young                   --young            [Pa]  E_c of the paper's eq. (5)
+    poisson             poisson                 --poisson          [-]   nu_c = Ks/Kn (not a continuum Poisson ratio)
+    frictionAngle       friction_angle          --friction-angle   [deg in Python/CLI; rad in C++]
+    density             density                 --density          [kg/m3]
+    cohesion            cohesion                --cohesion         [Pa]  C: Fs_max = C R^2
+    tensileStrength     tensile_strength        --tensile-strength [Pa]  T: Fn_min = T R^2
+
+Grades C20/C25/C30. Until calibration/<grade>.json exists (the calibration issue writes it), a grade carries
+the PROVISIONAL set below, stated in every params.json ("calibrated": false). It is NOT a calibration:
+
+  * poisson 0.2, friction 30 deg, density 2340 kg/m3, R = 2 mm: the paper's values.
+  * young: chosen so that the macroscopic chord modulus of our default packing (dense, bond range 1.5) is near
+    ACI 318's E = 4700 sqrt(fc') MPa for the lab fc' (measured ratio E_macro/E_c = 0.98 on that packing).
+  * tensile_strength: scaled so that the compression test of our default specimen reaches the lab fc'
+    (the response of an elastic-brittle-frictional model with C/T fixed scales linearly with T). Because the
+    bonded-sphere law gives fc'/ft ~ 5 (MEASURED.md) instead of the lab's ~24, the splitting ft of this set is
+    about 5x the lab's 1.1-1.2 MPa: the set is meant for the compression test.
+  * cohesion = tensile_strength (C/T barely matters: all bonds fail in tension, MEASURED.md).
+
+Mapping to the stock laws (same packing, same bonds, same contact stiffness for a touching pair):
+
+  cohfrict: CohFrictMat(young=E_c, poisson=nu_c, frictionAngle=mu, density, normalCohesion=T, shearCohesion=C,
+            isCohesive=True, momentRotationLaw=False, fragile=True); Ip2_CohFrictMat_CohFrictMat_CohFrictPhys
+            (setCohesionNow=True at the bonding step, setCohesionOnNewContacts=False);
+            Law2_ScGeom6D_CohFrictPhys_CohesionMoment; Ig2_Sphere_Sphere_ScGeom6D. CohFrictPhys gives
+            kn = E_c R, ks = nu_c kn, normalAdhesion = T R^2, shearAdhesion = C R^2: term by term the paper's
+            law. Its bonds carry the gap/overlap at bonding as prestress (MEASURED.md), so the scene sets
+            CohFrictPhys.unp = penetrationDepth at bonding, which makes them stress-free like ours.
+  cpm:      CpmMat(young=2 E_c/pi, poisson=nu_c, frictionAngle=mu, density, sigmaT=C/pi,
+            epsCrackOnset=T/(2 E_c), relDuctility, damLaw=1). Cpm's contact is kn = E A / L with A = pi R^2
+            and L = 2R for touching spheres, so E = 2E_c/pi gives kn = E_c R; the normal strain at the force
+            T R^2 is T R^2/(kn L) = T/(2E_c) = epsCrackOnset; sigmaT is a cohesion *stress* on A = pi R^2, so
+            sigmaT = C/pi gives the same cohesive force C R^2. Cpm softens (relDuctility, default 5 here):
+            no counterpart in the paper. For a long bond (L > 2R) Cpm's stiffness is smaller (E A / L) than ours
+            (E_c R for any length): an unavoidable difference of the laws, not of the mapping.
+"""
+import dataclasses
+import json
+import math
+import os
+
+GRADES = ("C20", "C25", "C30")
+LAWS = ("concrete", "cohfrict", "cpm")
+TESTS = ("compression", "brazilian")
+
+# lab table of the paper (Table 2) -- targets, not inputs
+LAB = {
+    "C20": {"fc_MPa": 22.08, "ft_MPa": 1.12},
+    "C25": {"fc_MPa": 29.08, "ft_MPa": 1.20},
+    "C30": {"fc_MPa": 32.31, "ft_MPa": 1.13},
+}
+
+# PROVISIONAL grade parameters (see module docstring for how they were chosen). Measured on the default
+# compression specimen (n 3000, seed 1, R 2 mm, bond range 1.5, rate 0.5/s, damping 0.4, porosity 0.411,
+# 12.96 bonds/sphere): young 41.5 GPa, T = C = 43 MPa gave fc' 83.0 MPa and a gauge chord E of 40.85 GPa
+# (E/young = 0.984). fc' scales with T and does not depend on young (elastic-brittle-frictional model);
+# E scales with young. Hence T = 43 MPa * fc'_lab / 83.0 and young = 4700 sqrt(fc'_lab) MPa / 0.984.
+PROVISIONAL = {
+    "C20": {"young": 22.45e9, "tensile_strength": 11.44e6, "cohesion": 11.44e6},
+    "C25": {"young": 25.76e9, "tensile_strength": 15.06e6, "cohesion": 15.06e6},
+    "C30": {"young": 27.15e9, "tensile_strength": 16.74e6, "cohesion": 16.74e6},
+}
+COMMON = {"poisson": 0.2, "friction_angle": 30.0, "density": 2340.0}
+
+# presets: named resolutions / speeds (fields overridden on top of the defaults)
+PRESETS = {
+    "quick": {"n": 600},  # seconds; tests and smoke runs
+    "default": {},  # n 3000 (compression) / 2000 (brazilian): the main job, ~1-3 min on 2 cores
+    "fine": {"n": 10000},
+    "lab": {"diameter": 0.150, "n": None},  # the real 150 mm cylinder at R = 2 mm, ~100,000 spheres (hours)
+}
+
+MIN_PARTICLES = 200  # below this a cylinder of uniform spheres has D/R < ~8: no continuum left to measure
+
+# C++ attribute <-> Python field (the only place; CLI flag = '--' + field.replace('_', '-'))
+CPP_NAME = {
+    "young": "young",
+    "poisson": "poisson",
+    "friction_angle": "frictionAngle",
+    "density": "density",
+    "cohesion": "cohesion",
+    "tensile_strength": "tensileStrength",
+}
+
+
+def cli_flag(field):
+    return "--" + field.replace("_", "-")
+
+
+def calibration_dir():
+    here = os.path.dirname(os.path.abspath(__file__))
+    return os.path.join(os.path.dirname(os.path.dirname(here)), "calibration")
+
+
+@dataclasses.dataclass
+class Params:
+    test: str = "compression"
+    grade: str = "C25"
+    law: str = "concrete"
+    # material (None: from the grade)
+    young: float = None
+    poisson: float = None
+    friction_angle: float = None  # degrees
+    density: float = None
+    cohesion: float = None
+    tensile_strength: float = None
+    cpm_rel_ductility: float = 5.0
+    # specimen: give n, or diameter; radius is the sphere radius (mean, with size_spread)
+    n: int = None
+    radius: float = 2e-3
+    diameter: float = None
+    aspect: float = None  # H/D for compression (2), L/D for the splitting slice (0.5)
+    size_spread: float = 0.0  # radii uniform in R(1 +- size_spread)
+    seed: int = 1
+    bond_range: float = 1.5  # interactionDetectionFactor at bonding
+    # loading
+    strain_rate: float = 0.5  # 1/s: platen closing speed / (H or D)
+    damping: float = 0.4  # NewtonIntegrator.damping = alpha of the paper's eq. (9)
+    dt_safety: float = 0.8  # dt = dt_safety * stable_fraction(bond_range) * PWaveTimeStep (scene.py)
+    platen_young: float = 200e9
+    platen_friction: float = 30.0  # degrees
+    stop_fraction: float = 0.5  # stop when stress < stop_fraction * peak after the peak
+    strain_limit: float = None  # default 0.01 compression, 0.004 brazilian (platen strain)
+    sample_every: int = 100  # steps between samples (the PyRunner period)
+    agree_tol: float = 0.1  # a peak counts only where both platen forces agree within this fraction
+    # output
+    out: str = None
+    vtk: int = 0  # VTKRecorder period in steps (0: none)
+    plots: bool = True
+    progress: bool = True
+    calibrated: bool = False  # set when calibration/<grade>.json supplied the material
+
+    def as_dict(self):
+        return dataclasses.asdict(self)
+
+
+class ParamError(ValueError):
+    """A bad argument: the message names the parameter and what is allowed."""
+
+
+def _calibration(grade):
+    path = os.path.join(calibration_dir(), f"{grade}.json")
+    if not os.path.isfile(path):
+        return None
+    with open(path) as f:
+        d = json.load(f)
+    mat = d.get("material", d)
+    return {k: float(mat[k]) for k in CPP_NAME if k in mat and k not in COMMON}
+
+
+def resolve(**kw):
+    """Params from keyword arguments (None = default), filled from the grade and test, validated.
+    Raises ParamError naming the first bad parameter; touches no file."""
+    fields = {f.name for f in dataclasses.fields(Params)}
+    preset = kw.pop("preset", None)
+    unknown = sorted(set(kw) - fields)
+    if unknown:
+        raise ParamError(f"unknown parameter(s) {unknown}; known: {sorted(fields)}")
+    base = {}
+    if preset is not None:
+        if preset not in PRESETS:
+            raise ParamError(f"unknown preset {preset!r}; known: {sorted(PRESETS)}")
+        base.update(PRESETS[preset])
+    base.update({k: v for k, v in kw.items() if v is not None})
+    p = Params(**base)
+    if p.test not in TESTS:
+        raise ParamError(f"unknown test {p.test!r}; known: {', '.join(TESTS)}")
+    if p.grade not in GRADES:
+        raise ParamError(f"unknown grade {p.grade!r} (--grade); known: {', '.join(GRADES)}")
+    if p.law not in LAWS:
+        raise ParamError(f"unknown law {p.law!r} (--law); known: {', '.join(LAWS)}")
+    cal = _calibration(p.grade)
+    mat = dict(COMMON)
+    mat.update(PROVISIONAL[p.grade])
+    if cal:
+        mat.update(cal)
+        p.calibrated = True
+    for k, v in mat.items():
+        if getattr(p, k) is None:
+            setattr(p, k, v)
+    if p.aspect is None:
+        p.aspect = 2.0 if p.test == "compression" else 0.5
+    if p.strain_limit is None:
+        p.strain_limit = 0.01 if p.test == "compression" else 0.004
+    if p.n is None and p.diameter is None and "n" not in base:
+        p.n = 3000 if p.test == "compression" else 2000
+    _validate(p)
+    return p
+
+
+def _positive(p, names, allow_zero=False):
+    for k in names:
+        v = getattr(p, k)
+        if v is None or not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+            what = "non-negative" if allow_zero else "positive"
+            raise ParamError(f"{k} ({cli_flag(k)}) must be a finite {what} number, got {v!r}")
+
+
+def _validate(p):
+    _positive(p, ["young", "density", "radius", "aspect", "strain_rate", "bond_range", "dt_safety", "platen_young", "strain_limit",
+                  "sample_every", "cpm_rel_ductility"])
+    _positive(p, ["poisson", "cohesion", "tensile_strength", "damping", "size_spread", "stop_fraction", "agree_tol", "vtk"], allow_zero=True)
+    if not 0 <= p.friction_angle < 90 or not 0 <= p.platen_friction < 90:
+        raise ParamError(f"friction_angle / platen_friction (degrees) must be in [0, 90), got {p.friction_angle}, {p.platen_friction}")
+    if p.damping >= 1:
+        raise ParamError(f"damping (--damping) must be in [0, 1), got {p.damping}")
+    if p.size_spread >= 0.5:
+        raise ParamError(f"size_spread (--size-spread) must be in [0, 0.5), got {p.size_spread}")
+    if not 0 < p.stop_fraction < 1:
+        raise ParamError(f"stop_fraction (--stop-fraction) must be in (0, 1), got {p.stop_fraction}")
+    if p.bond_range < 1:
+        raise ParamError(f"bond_range (--bond-range) must be >= 1, got {p.bond_range}")
+    if p.dt_safety > 1:
+        raise ParamError(f"dt_safety (--dt-safety) must be in (0, 1], got {p.dt_safety}")
+    if p.n is not None:
+        if not isinstance(p.n, int) or isinstance(p.n, bool):
+            raise ParamError(f"n (--n) must be an integer particle count, got {p.n!r}")
+        if p.n < MIN_PARTICLES:
+            raise ParamError(f"n (--n) = {p.n}: too few particles; a specimen needs at least {MIN_PARTICLES}")
+    if p.diameter is not None:
+        _positive(p, ["diameter"])
+    n_est = estimate_n(p)
+    if n_est < MIN_PARTICLES:
+        raise ParamError(f"diameter/radius give about {n_est} particles: too few; at least {MIN_PARTICLES} needed")
+    if not isinstance(p.seed, int) or isinstance(p.seed, bool) or p.seed < 0:
+        raise ParamError(f"seed (--seed) must be a non-negative integer, got {p.seed!r}")
+
+
+PHI_GUESS = 0.60  # solid fraction the packing reaches (measured 0.60-0.62 for our frictionless growth)
+
+
+def sphere_volume(p):
+    s = p.size_spread  # mean of r^3 for r uniform in R(1 +- s): R^3 (1 + s^2)
+    return 4.0 / 3.0 * math.pi * p.radius**3 * (1 + s * s)
+
+
+def estimate_n(p):
+    if p.n is not None:
+        return p.n
+    D = p.diameter
+    return int(round(PHI_GUESS * math.pi / 4 * D * D * p.aspect * D / sphere_volume(p)))
+
+
+def nominal_diameter(p):
+    """Diameter for the requested n (the packing scales it to make the radius exact: the actual D is reported)."""
+    if p.diameter is not None and p.n is None:
+        return p.diameter
+    return (p.n * sphere_volume(p) / (PHI_GUESS * math.pi / 4 * p.aspect)) ** (1 / 3)
+
+
+# ---- mapping to materials -------------------------------------------------------------------------------------
+
+def concrete_mat_kw(p):
+    """keyword arguments of ConcreteMat (C++ names)."""
+    d = {CPP_NAME[k]: getattr(p, k) for k in CPP_NAME}
+    d["frictionAngle"] = math.radians(p.friction_angle)
+    return d
+
+
+def cohfrict_mat_kw(p):
+    return dict(young=p.young, poisson=p.poisson, frictionAngle=math.radians(p.friction_angle), density=p.density,
+                normalCohesion=p.tensile_strength, shearCohesion=p.cohesion, isCohesive=True, momentRotationLaw=False, fragile=True)
+
+
+def cpm_mat_kw(p):
+    E = 2 * p.young / math.pi
+    return dict(young=E, poisson=p.poisson, frictionAngle=math.radians(p.friction_angle), density=p.density,
+                sigmaT=p.cohesion / math.pi, epsCrackOnset=p.tensile_strength / (2 * p.young), relDuctility=p.cpm_rel_ductility, damLaw=1)
+
+
+def platen_mat_kw(p):
+    return dict(young=p.platen_young, poisson=0.3, frictionAngle=math.radians(p.platen_friction), density=7850.0)

@@ -1,0 +1,399 @@
+"""The two lab tests as YADE scenes: engines per law, only what the law needs.
+
+    import yade_concrete
+    t = yade_concrete.compression(grade='C25', n=2000)   # builds O's scene (and bonds it), returns the LabTest
+    O.run()                                              # runs until the stop rule; the run folder is written then
+    from yade import plot; plot.plot()                   # the live stress-strain curve
+
+Engines: ForceResetter, InsertionSortCollider(Bo1_Sphere_Aabb, Bo1_Wall_Aabb), InteractionLoop with
+  concrete:  Ig2_Sphere_Sphere_ScGeom, Ip2_ConcreteMat_ConcreteMat_ConcretePhys, Law2_ScGeom_ConcretePhys_Concrete
+  cohfrict:  Ig2_Sphere_Sphere_ScGeom6D, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys, Law2_ScGeom6D_CohFrictPhys_CohesionMoment
+  cpm:       Ig2_Sphere_Sphere_ScGeom, Ip2_CpmMat_CpmMat_CpmPhys, Law2_ScGeom_CpmPhys_Cpm
+  plus, for every law, the platens: Ig2_Wall_Sphere_ScGeom, Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack;
+a fixed time step dt = dt_safety * stable_fraction(bond_range) * PWaveTimeStep (long bonds need a smaller step:
+the stable step measured from the real bond stiffnesses is 0.64 PWaveTimeStep up to range 1.5, 0.32 at 2.0, 0.20
+at 2.5, MEASURED.md; GlobalStiffnessTimeStepper was tried and proposed 1.8 PWaveTimeStep on these bonded
+packings, which blew up within 20 steps), NewtonIntegrator(damping=alpha), one PyRunner every
+sample_every steps (sampling, stop rule, progress), a VTKRecorder only when asked.
+
+Bonding: the scene builder makes one step with Bo1_Sphere_Aabb.aabbEnlargeFactor = Ig2.interactionDetectionFactor
+= bond_range and a vanishing time step (so that no law moves anything while bonds are made), then resets both
+factors to 1 and zeroes velocities. CohFrictMat bonds are then made stress-free (CohFrictPhys.unp = the
+penetration at bonding) and given their strengths (their materials hold a huge cohesion during that step so
+that the gap-prestress of the step does not break them).
+"""
+import math
+import os
+import sys
+import time
+
+import numpy as np
+
+from . import measure, params as P, specimen
+
+_current = None  # the LabTest the PyRunner samples
+
+
+def tick():
+    if _current is not None:
+        _current.sample()
+
+
+class LabTest:
+    def __init__(self, p, out=None, verbose=True):
+        from yade import O, utils
+        import yade.wrapper as w
+        from . import abi
+
+        abi.check()
+        self.p, self.verbose = p, verbose
+        self.pk = specimen.get_packing(p, verbose=verbose)
+        pk = self.pk
+        O.resetThisScene()
+        O.periodic = False
+        self.axis = 2 if p.test == "compression" else 1
+        D, H = float(pk["D"]), float(pk["H"])
+        self.D, self.H = D, H
+        if p.law == "concrete":
+            mat = w.ConcreteMat(**P.concrete_mat_kw(p), label="concrete")
+        elif p.law == "cohfrict":
+            kw = P.cohfrict_mat_kw(p)
+            kw.update(normalCohesion=1e30, shearCohesion=1e30)  # during the bonding step only (see module doc)
+            mat = w.CohFrictMat(**kw, label="concrete")
+        else:
+            mat = w.CpmMat(**P.cpm_mat_kw(p), label="concrete")
+        O.materials.append(mat)
+        pmat = O.materials.append(w.FrictMat(**P.platen_mat_kw(p), label="platen"))
+        x, y, z, r = (np.asarray(pk[k], float) for k in ("x", "y", "z", "r"))
+        grey = (0.7, 0.7, 0.7)
+        self.ids = np.array([O.bodies.append(utils.sphere((x[i], y[i], z[i]), r[i], material=mat, color=grey)) for i in range(len(r))])
+        c = z if self.axis == 2 else y
+        lo, hi = float(np.min(c - r)), float(np.max(c + r))
+        self.L0 = hi - lo  # initial loaded length between the platens
+        self.platens = [O.bodies.append(utils.wall(lo, axis=self.axis, sense=1, material=pmat, color=(0.2, 0.2, 0.8))),
+                        O.bodies.append(utils.wall(hi, axis=self.axis, sense=-1, material=pmat, color=(0.2, 0.2, 0.8)))]
+        # gauge bands (second strain estimate): spheres with centre in 0.2-0.3 and 0.7-0.8 of the loaded length
+        rel = (c - lo) / self.L0
+        self.band1 = self.ids[(rel > 0.2) & (rel < 0.3)]
+        self.band2 = self.ids[(rel > 0.7) & (rel < 0.8)]
+        self.area = math.pi * D * D / 4
+        self.volume = specimen.specimen_volume(pk)
+        # engines
+        rb = p.bond_range
+        if p.law == "cohfrict":
+            ig2 = w.Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=rb, label="ig2ss")
+            ip2 = w.Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=True, setCohesionOnNewContacts=False, label="ip2")
+            law = w.Law2_ScGeom6D_CohFrictPhys_CohesionMoment(label="law")
+        elif p.law == "cpm":
+            ig2 = w.Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=rb, label="ig2ss")
+            ip2 = w.Ip2_CpmMat_CpmMat_CpmPhys(cohesiveThresholdIter=10, label="ip2")
+            law = w.Law2_ScGeom_CpmPhys_Cpm(label="law")
+        else:
+            ig2 = w.Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=rb, label="ig2ss")
+            ip2 = w.Ip2_ConcreteMat_ConcreteMat_ConcretePhys(cohesiveThresholdIter=10, label="ip2")
+            law = w.Law2_ScGeom_ConcretePhys_Concrete(recordEvents=True, label="law")
+        self.bo1 = w.Bo1_Sphere_Aabb(aabbEnlargeFactor=rb, label="bo1s")
+        self.ig2, self.ip2, self.law = ig2, ip2, law
+        self.newton = w.NewtonIntegrator(damping=p.damping, label="newton")
+        O.engines = [
+            w.ForceResetter(),
+            w.InsertionSortCollider([self.bo1, w.Bo1_Wall_Aabb()], verletDist=0.1 * p.radius),
+            w.InteractionLoop([ig2, w.Ig2_Wall_Sphere_ScGeom()], [ip2, w.Ip2_FrictMat_FrictMat_FrictPhys()],
+                              [law, w.Law2_ScGeom_FrictPhys_CundallStrack()]),
+            self.newton,
+            w.PyRunner(iterPeriod=p.sample_every, command="import yade_concrete.scene as _s; _s.tick()", label="sampler"),
+        ]
+        # bonding step: no motion (dt ~ 0), every pair within bond_range becomes an interaction (a bond)
+        O.dt = 1e-30
+        O.step()
+        self.bo1.aabbEnlargeFactor = 1.0
+        ig2.interactionDetectionFactor = 1.0
+        for i in self.ids:
+            b = O.bodies[int(i)]
+            b.state.vel = (0, 0, 0)
+            b.state.angVel = (0, 0, 0)
+        if p.law == "cohfrict":
+            mat.normalCohesion, mat.shearCohesion = p.tensile_strength, p.cohesion
+            for I in O.interactions:
+                ph = I.phys
+                if isinstance(ph, w.CohFrictPhys) and not ph.cohesionBroken:
+                    rmin = min(I.geom.radius1, I.geom.radius2)
+                    ph.unp = I.geom.penetrationDepth
+                    ph.normalAdhesion = p.tensile_strength * rmin * rmin
+                    ph.shearAdhesion = p.cohesion * rmin * rmin
+        self.pairs = self.bonded_pairs()
+        n = len(self.ids)
+        self.index = {int(b): k for k, b in enumerate(self.ids)}
+        self.bonds0 = self._counts(self.pairs)
+        self.pair_set = set(map(tuple, self.pairs.tolist()))
+        l2, kn = self._bond_l2_kn()
+        self.bond_l2, self.bond_kn = l2, kn
+        self.coordination = 2.0 * len(self.pairs) / n
+        O.dt = p.dt_safety * stable_fraction(p.bond_range) * utils.PWaveTimeStep()
+        # platens move at the set speed (displacement control), towards each other
+        v = 0.5 * p.strain_rate * self.L0
+        vel = [0, 0, 0]
+        vel[self.axis] = v
+        O.bodies[self.platens[0]].state.vel = tuple(vel)
+        vel[self.axis] = -v
+        O.bodies[self.platens[1]].state.vel = tuple(vel)
+        self.iter0 = O.iter
+        self.t_wall0 = time.time()
+        self.t_print = self.t_wall0
+        self.series = {k: [] for k in SERIES_COLUMNS}
+        self.i_peak, self.peak = None, 0.0
+        self.finished, self.stop_reason = False, None
+        self.gauge0 = self._gauge_length()
+        self.out = None
+        from . import output
+
+        if out is not None:
+            self.out = output.RunFolder(out, self)
+        if p.vtk:
+            if self.out is None:
+                raise P.ParamError("vtk (--vtk) needs an output folder (--out)")
+            os.makedirs(os.path.join(self.out.path, "vtk"), exist_ok=True)
+            rec = ["spheres", "velocity", "intr"] + (["cpm"] if p.law == "cpm" else [])
+            O.engines = O.engines + [w.VTKRecorder(iterPeriod=p.vtk, fileName=os.path.join(self.out.path, "vtk", "snap-"), recorders=rec,
+                                                   label="vtk")]
+        try:
+            from yade import plot
+
+            plot.reset()
+            plot.plots = {"strain": ("stress_MPa",)}
+        except Exception:  # no plot module (headless without matplotlib): the series still records
+            pass
+        global _current
+        _current = self
+
+    # ---- bonds ------------------------------------------------------------------------------------------------
+    def bonded_pairs(self):
+        """(k, 2) int array of the sphere pairs holding an intact bond now."""
+        from yade import O
+        import yade.wrapper as w
+
+        law = self.p.law
+        out = []
+        for I in O.interactions:
+            if not I.isReal:
+                continue
+            ph = I.phys
+            if law == "concrete":
+                ok = isinstance(ph, w.ConcretePhys) and ph.bonded
+            elif law == "cohfrict":
+                ok = isinstance(ph, w.CohFrictPhys) and not ph.cohesionBroken
+            else:
+                ok = isinstance(ph, w.CpmPhys) and ph.isCohesive and ph.omega < 0.999
+            if ok:
+                out.append((I.id1, I.id2))
+        return np.array(out, dtype=np.int64).reshape(-1, 2)
+
+    def _counts(self, pairs):
+        c = np.zeros(len(self.ids), dtype=np.int64)
+        if len(pairs):
+            k1 = np.array([self.index[int(a)] for a in pairs[:, 0]])
+            k2 = np.array([self.index[int(b)] for b in pairs[:, 1]])
+            np.add.at(c, k1, 1)
+            np.add.at(c, k2, 1)
+        return c
+
+    def _bond_l2_kn(self):
+        """Bond lengths^2 from the packing's positions, and kn = E_c 2 R1 R2/(R1+R2) (the paper's eq. 5)."""
+        pk = self.pk
+        X = np.stack([pk["x"], pk["y"], pk["z"]], axis=1)
+        r = np.asarray(pk["r"])
+        k1 = np.array([self.index[int(a)] for a in self.pairs[:, 0]], dtype=np.int64)
+        k2 = np.array([self.index[int(b)] for b in self.pairs[:, 1]], dtype=np.int64)
+        l2 = np.sum((X[k1] - X[k2]) ** 2, axis=1)
+        kn = self.p.young * 2 * r[k1] * r[k2] / (r[k1] + r[k2])
+        return l2, kn
+
+    def voigt_gauge(self):
+        """The Voigt estimate (measure.voigt_modulus) over the bonds whose midpoint lies between the two gauge
+        bands' centres, in the volume of that slab: the region the gauge strain measures. The packing is less
+        dense next to the flat end faces (wall layering), so the whole-specimen value is lower than the core's."""
+        pk = self.pk
+        c = np.asarray(pk["z"] if self.axis == 2 else pk["y"])
+        lo = float(np.min(c - np.asarray(pk["r"])))
+        k1 = np.array([self.index[int(a)] for a in self.pairs[:, 0]], dtype=np.int64)
+        k2 = np.array([self.index[int(b)] for b in self.pairs[:, 1]], dtype=np.int64)
+        mid = (0.5 * (c[k1] + c[k2]) - lo) / self.L0
+        sel = (mid > 0.25) & (mid < 0.75)
+        if self.axis == 2:
+            vol = self.area * 0.5 * self.L0
+        else:
+            vol = self.volume * 0.5  # rough for the disc (not used for E)
+        return measure.voigt_modulus(self.bond_kn[sel], self.bond_l2[sel], vol, self.p.poisson)
+
+    def broken_by_mode(self):
+        """(tension, shear) bonds broken so far."""
+        if self.p.law == "concrete":
+            return int(self.law.bondsBrokenTension), int(self.law.bondsBrokenShear)
+        from yade import O
+        import yade.wrapper as w
+
+        # stock laws have no counters: a bond that lost its interaction broke in tension (CohFrict erases the
+        # interaction on tension); one whose interaction remains, unbonded, broke in shear. Cpm keeps damaged
+        # interactions: omega >= 0.999 counts as broken, in tension if epsN > 0, else in shear.
+        law, ps = self.p.law, self.pair_set
+        intact = shear = 0
+        for I in O.interactions:
+            if not I.isReal or (I.id1, I.id2) not in ps:
+                continue
+            ph = I.phys
+            if law == "cohfrict":
+                if ph.cohesionBroken:
+                    shear += 1
+                else:
+                    intact += 1
+            elif ph.omega < 0.999:
+                intact += 1
+            elif ph.epsN <= 0:
+                shear += 1
+        return len(self.pairs) - intact - shear, shear
+
+    # ---- sampling ---------------------------------------------------------------------------------------------
+    def _gauge_length(self):
+        from yade import O
+
+        ax = self.axis
+        z1 = np.mean([O.bodies[int(i)].state.pos[ax] for i in self.band1])
+        z2 = np.mean([O.bodies[int(i)].state.pos[ax] for i in self.band2])
+        return z2 - z1
+
+    def sample(self):
+        from yade import O, utils
+
+        if self.finished:
+            return
+        p, ax = self.p, self.axis
+        b0, b1 = O.bodies[self.platens[0]], O.bodies[self.platens[1]]
+        L = b1.state.pos[ax] - b0.state.pos[ax]
+        strain = (self.L0 - L) / self.L0
+        f1 = -O.forces.f(self.platens[0])[ax]  # compressive force on the lower platen (spheres push it down)
+        f2 = O.forces.f(self.platens[1])[ax]
+        F = 0.5 * (f1 + f2)
+        stress = F / self.area if p.test == "compression" else measure.splitting_stress(F, self.H, self.D)
+        gauge = (self.gauge0 - self._gauge_length()) / self.gauge0
+        bt, bs = self.broken_by_mode()
+        ke = utils.kineticEnergy()
+        vmean = float(np.mean([O.bodies[int(i)].state.vel.norm() for i in self.ids]))
+        row = dict(step=O.iter, time=O.time, strain=strain, strain_gauge=gauge, stress=stress, force_1=f1, force_2=f2,
+                   broken_tension=bt, broken_shear=bs, broken_total=bt + bs, kinetic_energy=ke, mean_speed=vmean, dt=O.dt)
+        for k in SERIES_COLUMNS:
+            self.series[k].append(row[k])
+        if self.out is not None:
+            self.out.series_row(row)
+        try:
+            from yade import plot
+
+            plot.addData(strain=strain, stress_MPa=stress / 1e6, broken=bt + bs, ke=ke)
+        except Exception:
+            pass
+        agree = abs(f1 - f2) <= p.agree_tol * max(abs(f1), abs(f2), 1e-300)
+        if agree and stress > self.peak and stress > 0:
+            self.peak, self.i_peak = stress, len(self.series["step"]) - 1
+        if p.law == "concrete" and self.law.numericError:
+            self.finish(f"numeric error: {self.law.numericError}")
+        elif self.i_peak is not None and stress < p.stop_fraction * self.peak and strain > self.series["strain"][self.i_peak]:
+            self.finish(f"stress fell below {p.stop_fraction} of the peak")
+        elif strain >= p.strain_limit:
+            self.finish(f"strain limit {p.strain_limit} reached")
+        elif p.progress and time.time() - self.t_print > 10:
+            self.t_print = time.time()
+            el = self.t_print - self.t_wall0
+            target = 1.6 * self.series["strain"][self.i_peak] if self.i_peak is not None and self.peak > 0 else p.strain_limit
+            target = min(max(target, strain * 1.01), p.strain_limit)
+            eta = el * (target / max(strain, 1e-12) - 1)
+            print(f"[yade-concrete] step {O.iter} strain {strain:.3e} stress {stress/1e6:.2f} MPa peak {self.peak/1e6:.2f} MPa "
+                  f"broken {bt+bs} ({(O.iter-self.iter0)/el:.0f} steps/s) ETA ~{eta:.0f} s (<= strain {target:.2e})", flush=True)
+
+    def finish(self, reason):
+        from yade import O
+
+        # called from the PyRunner (simulation thread): everything is written before O.pause(), so that a
+        # script's O.wait() returns only once the run folder is complete
+        self.finished, self.stop_reason = True, reason
+        self.wall_s = time.time() - self.t_wall0
+        self.result = self.summary()
+        if self.verbose:
+            k = "fc_MPa" if self.p.test == "compression" else "ft_MPa"
+            print(f"[yade-concrete] {self.p.test} {self.p.grade} {self.p.law}: stopped at step {O.iter} ({reason}); "
+                  f"{k} = {self.result[k]:.3f}, E = {self.result.get('E_GPa', float('nan')):.2f} GPa, {self.wall_s:.1f} s", flush=True)
+        if self.out is not None:
+            self.out.finish(self)
+        O.pause()
+
+    def damage(self):
+        return measure.damage(self.bonds0, self._counts(self.bonded_pairs()))
+
+    def lost_bonds(self):
+        """(k, 3) midpoints of the initial bonds that are no longer intact."""
+        from yade import O
+
+        now = set(map(tuple, self.bonded_pairs().tolist()))
+        lost = [tuple(pq) for pq in self.pairs.tolist() if tuple(pq) not in now]
+        pts = np.array([(O.bodies[a].state.pos + O.bodies[b].state.pos) / 2 for a, b in lost]).reshape(-1, 3)
+        return pts
+
+    def summary(self):
+        from yade import O
+        import yade.config
+
+        p = self.p
+        s = dict(test=p.test, law=p.law, grade=p.grade, calibrated=p.calibrated, n_particles=int(len(self.ids)),
+                 D_mm=self.D * 1e3, H_mm=self.H * 1e3, L0_mm=self.L0 * 1e3, radius_mm=p.radius * 1e3,
+                 steps=int(O.iter - self.iter0), wall_s=getattr(self, "wall_s", time.time() - self.t_wall0),
+                 dt=O.dt, strain_rate=p.strain_rate, stop_reason=self.stop_reason,
+                 bonds_initial=int(len(self.pairs)), porosity=float(self.pk["porosity"]), coordination=self.coordination,
+                 yade_version=yade.config.version, seed=p.seed)
+        bt, bs = self.broken_by_mode()
+        s.update(bonds_broken=bt + bs, bonds_broken_tension=bt, bonds_broken_shear=bs)
+        s["E_voigt_GPa"] = measure.voigt_modulus(self.bond_kn, self.bond_l2, self.volume, p.poisson) / 1e9
+        s["E_voigt_gauge_GPa"] = self.voigt_gauge() / 1e9
+        s = measure.summarize(self.series, p, s)
+        s["lab"] = P.LAB[p.grade]
+        return s
+
+
+def stable_fraction(bond_range):
+    """Stable step / PWaveTimeStep for bonds made up to bond_range (MEASURED.md, interpolated linearly)."""
+    return float(np.interp(bond_range, [1.0, 1.5, 2.0, 2.5], [0.64, 0.64, 0.32, 0.20]))
+
+
+SERIES_COLUMNS = ["step", "time", "strain", "strain_gauge", "stress", "force_1", "force_2", "broken_tension", "broken_shear",
+                  "broken_total", "kinetic_energy", "mean_speed", "dt"]
+
+
+def build(test="compression", out=None, verbose=True, **kw):
+    """Build O's scene for one test; kw are Params fields (see params.Params). Returns the LabTest."""
+    p = P.resolve(test=test, **kw)
+    if out is not None:
+        from . import output
+
+        output.check_out(out)
+    return LabTest(p, out=out, verbose=verbose)
+
+
+def compression(**kw):
+    return build(test="compression", **kw)
+
+
+def brazilian(**kw):
+    return build(test="brazilian", **kw)
+
+
+def run(t, max_steps=None):
+    """Run a built LabTest to its stop rule (blocking); returns its summary dict."""
+    from yade import O
+
+    if max_steps:
+        O.run(max_steps, True)
+        if not t.finished:
+            t.finish(f"max_steps {max_steps} reached")
+    else:
+        O.run()
+        O.wait()
+    if not t.finished:
+        t.finish("stopped from outside")
+    return t.result

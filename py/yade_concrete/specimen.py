@@ -1,0 +1,182 @@
+"""Specimen packings: a cylinder D x aspect*D, axis z, centred on the axis, z from 0 to H.
+
+Compression uses H = 2D; splitting uses a slice of length L = aspect*D (default 0.5D), also axis z, loaded
+along y by two platens on opposite generatrices (the cylinder "on its side").
+
+Method (measured faster and denser than randomDensePack + inCylinder, see the report): N spheres are placed
+at random (SpherePack.makeCloud, seeded) at a third of their size inside a container of the exact shape
+(two flat end walls, a 64-facet lateral cylinder, and for splitting two flat walls that flatten the loaded
+generatrices over a strip of width D/10), then grown frictionless until jammed (a small wall pressure),
+then the whole packing is scaled so that the mean radius is exactly R and no two spheres overlap. The end
+faces (compression) and loading strips (splitting) are therefore flat: a rigid platen meets a full layer,
+not the 1-2 highest spheres of a cut surface (MEASURED.md: rough cut ends crush).
+
+Packings are cached as .npz under ${XDG_CACHE_HOME:-~/.cache}/yade-concrete/packings, keyed by a hash of every
+parameter that shapes them (and the method version); the same key gives the same file, bit for bit.
+"""
+import hashlib
+import json
+import math
+import os
+import tempfile
+import time
+
+import numpy as np
+
+METHOD_VERSION = 3
+N_SEGMENTS = 64
+STRIP = 0.1  # width of the flattened loading strip of a splitting specimen, / D
+DT_FACTOR = 0.8
+JAM_PRESSURE = 2e-4  # wall pressure / sphere modulus at which growth stops (~5e-4 R mean overlap)
+
+
+def cache_dir():
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "yade-concrete", "packings")
+
+
+def packing_key(p):
+    from . import params as P
+
+    d = dict(test=p.test, n=P.estimate_n(p) if p.n is None else p.n, D=P.nominal_diameter(p), radius=p.radius, aspect=p.aspect,
+             size_spread=p.size_spread, seed=p.seed, method=METHOD_VERSION)
+    s = json.dumps(d, sort_keys=True)
+    return hashlib.sha1(s.encode()).hexdigest()[:16], d
+
+
+def get_packing(p, verbose=True):
+    """dict: x, y, z, r (numpy arrays), D, H, test, strip_half_width, porosity, n, key, cached (bool), seconds."""
+    key, meta = packing_key(p)
+    path = os.path.join(cache_dir(), f"{p.test}-{key}.npz")
+    if os.path.isfile(path):
+        with np.load(path) as f:
+            pk = {k: f[k] for k in f.files}
+        out = {k: (v.item() if v.ndim == 0 else v) for k, v in pk.items()}
+        out.update(key=key, cached=True, path=path)
+        return out
+    t0 = time.time()
+    pk = _grow_packing(p, meta, verbose)
+    pk["seconds"] = time.time() - t0
+    os.makedirs(cache_dir(), exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=cache_dir(), suffix=".npz.tmp")
+    os.close(fd)
+    with open(tmp, "wb") as f:
+        np.savez(f, **pk)
+    os.replace(tmp, path)
+    pk.update(key=key, cached=False, path=path)
+    return pk
+
+
+def solid_volume(r):
+    return float(np.sum(4.0 / 3.0 * np.pi * np.asarray(r) ** 3))
+
+
+def specimen_volume(pk):
+    """Volume of the specimen shape (cylinder minus the two flattened segments for splitting)."""
+    D, H = pk["D"], pk["H"]
+    a = D / 2
+    area = math.pi * a * a
+    h = pk.get("strip_half_width", 0.0)
+    if h:
+        d = math.sqrt(a * a - h * h)  # distance of the flat from the axis
+        seg = a * a * math.acos(d / a) - d * math.sqrt(a * a - d * d)
+        area -= 2 * seg
+    return area * H
+
+
+def _grow_packing(p, meta, verbose):
+    from yade import O, Vector3, utils, geom
+    from yade import pack as ypack
+    import yade.wrapper as w
+
+    n, D0, R = meta["n"], meta["D"], p.radius
+    H0 = p.aspect * D0
+    a0 = D0 / 2
+    s0 = 0.45  # start radius factor: phi ~ 0.6 * 0.45^3 ~ 0.055, makeCloud places these easily
+    # random cloud in the bounding box, keep those inside the cylinder, then exactly n of them (seeded)
+    rng = np.random.default_rng(p.seed)
+    want = int(n * 4 / math.pi * 1.15) + 20
+    sp = ypack.SpherePack()
+    sp.makeCloud(Vector3(-a0, -a0, 0), Vector3(a0, a0, H0), rMean=R * s0, rRelFuzz=p.size_spread, num=want, seed=p.seed + 1)
+    c = np.array([[s[0][0], s[0][1], s[0][2], s[1]] for s in sp])
+    inside = (np.hypot(c[:, 0], c[:, 1]) + c[:, 3] <= a0 * math.cos(math.pi / N_SEGMENTS))
+    c = c[inside]
+    if len(c) < n:
+        raise RuntimeError(f"packing: the random cloud placed only {len(c)} < {n} spheres (raise want)")
+    c = c[np.sort(rng.choice(len(c), n, replace=False))]
+    if p.size_spread > 0:
+        # radii uniform in R(1 +- spread), seeded (makeCloud's fuzz is uniform too; redraw for exactness)
+        c[:, 3] = R * s0 * (1 + p.size_spread * rng.uniform(-1, 1, n))
+    else:
+        c[:, 3] = R * s0
+    strip_h = STRIP * D0 / 2 if p.test == "brazilian" else 0.0
+    O.switchScene()
+    try:
+        O.resetThisScene()
+        E = 1e8
+        mat = O.materials.append(w.FrictMat(young=E, poisson=0.5, frictionAngle=0, density=2340))
+        ids = [O.bodies.append(utils.sphere((x, y, z), r, material=mat, color=(0.5, 0.5, 0.5))) for x, y, z, r in c]
+        idset = set(ids)
+        walls = [O.bodies.append(utils.wall(0, axis=2, material=mat)), O.bodies.append(utils.wall(H0, axis=2, material=mat))]
+        area_z = math.pi * a0 * a0
+        if strip_h:
+            d = math.sqrt(a0 * a0 - strip_h * strip_h)
+            walls += [O.bodies.append(utils.wall(-d, axis=1, material=mat)), O.bodies.append(utils.wall(d, axis=1, material=mat))]
+        lat = O.bodies.append(geom.facetCylinder((0, 0, H0 / 2), a0 / math.cos(math.pi / N_SEGMENTS), H0, segmentsNumber=N_SEGMENTS,
+                                                 wallMask=4, material=mat, color=(0.3, 0.3, 0.3)))
+        O.engines = [
+            w.ForceResetter(),
+            w.InsertionSortCollider([w.Bo1_Sphere_Aabb(), w.Bo1_Wall_Aabb(), w.Bo1_Facet_Aabb()], verletDist=0.05 * R),
+            w.InteractionLoop([w.Ig2_Sphere_Sphere_ScGeom(), w.Ig2_Wall_Sphere_ScGeom(), w.Ig2_Facet_Sphere_ScGeom()],
+                              [w.Ip2_FrictMat_FrictMat_FrictPhys()], [w.Law2_ScGeom_FrictPhys_CundallStrack()]),
+            w.NewtonIntegrator(damping=0.7),
+        ]
+        O.dt = DT_FACTOR * utils.PWaveTimeStep()
+        scale = s0
+        t0 = time.time()
+        grow = 1.01
+        hist = []
+        stage = 0
+        while True:
+            stage += 1
+            O.run(20, True)
+            fz = 0.5 * (abs(O.forces.f(walls[0])[2]) + abs(O.forces.f(walls[1])[2]))
+            pz = fz / area_z / E
+            hist.append(scale)
+            if pz < JAM_PRESSURE:
+                # far from jamming: grow fast; close to it: slowly (the pressure responds within ~20 steps)
+                g = grow if pz < 0.1 * JAM_PRESSURE else 1.0 + (grow - 1) * 0.2
+                utils.growParticles(g)
+                scale *= g
+                O.dt = DT_FACTOR * utils.PWaveTimeStep()
+            elif utils.unbalancedForce() < 0.05:
+                break
+            # stalled: frictionless spheres creep towards jamming slowly; < 0.3 % growth in 100 stages is done
+            if len(hist) > 100 and hist[-1] / hist[-101] < 1.003 and pz > 0.1 * JAM_PRESSURE:
+                break
+            if os.environ.get('YC_DEBUG') and stage % 25 == 0:
+                print(stage, O.iter, scale, pz, utils.unbalancedForce(), time.time() - t0)
+            if stage > 20000:
+                raise RuntimeError("packing: growth did not jam in 400,000 steps")
+        x = np.array([[O.bodies[i].state.pos[k] for k in range(3)] + [O.bodies[i].shape.radius] for i in ids])
+        # overlaps to remove: the largest sphere-sphere / sphere-wall penetration, relative to the radii
+        pen = 0.0
+        rmin = min(O.bodies[i].shape.radius for i in ids)
+        for I in O.interactions:
+            if I.isReal and I.id1 in idset and I.id2 in idset:
+                pen = max(pen, I.geom.penetrationDepth / (2 * rmin))
+        steps = O.iter
+    finally:
+        O.resetThisScene()
+        O.switchScene()
+    # scale positions by f, radii to the nominal size: radius exactly R on average, no overlap left
+    r_nom = x[:, 3] / scale
+    f = (1.0 / scale) * (1 + max(pen, 0.0))
+    xyz = x[:, :3] * f
+    D, H = D0 * f, H0 * f
+    if verbose:
+        print(f"[yade-concrete] packing {p.test} n={n}: grown in {steps} steps, {time.time() - t0:.1f} s, D={D*1e3:.2f} mm H={H*1e3:.2f} mm")
+    pk = dict(x=xyz[:, 0], y=xyz[:, 1], z=xyz[:, 2], r=r_nom, D=D, H=H, test=p.test, strip_half_width=strip_h * f, n=n,
+              steps=steps, max_overlap_removed=pen)
+    pk["porosity"] = 1 - solid_volume(r_nom) / specimen_volume(pk)
+    return pk

@@ -1,0 +1,6 @@
+"""The paper's brazilian test: build/yade-concrete -n -x scripts/brazilian.py --grade C25 [--law concrete|cohfrict|cpm] [--n N] ...
+(see --help; also runs from a yade-batch table, columns = option names with _ for -)."""
+
+from yade_concrete import cli
+
+cli.main("brazilian")

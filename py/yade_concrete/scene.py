@@ -117,7 +117,7 @@ class LabTest:
             for I in O.interactions:
                 ph = I.phys
                 if isinstance(ph, w.CohFrictPhys) and not ph.cohesionBroken:
-                    rmin = min(I.geom.radius1, I.geom.radius2)
+                    rmin = min(O.bodies[I.id1].shape.radius, O.bodies[I.id2].shape.radius)
                     ph.unp = I.geom.penetrationDepth
                     ph.normalAdhesion = p.tensile_strength * rmin * rmin
                     ph.shearAdhesion = p.cohesion * rmin * rmin

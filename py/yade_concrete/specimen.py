@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-METHOD_VERSION = 3
+METHOD_VERSION = 4
 N_SEGMENTS = 64
 STRIP = 0.1  # width of the flattened loading strip of a splitting specimen, / D
 DT_FACTOR = 0.8
@@ -54,17 +54,46 @@ def get_packing(p, verbose=True):
         out = {k: (v.item() if v.ndim == 0 else v) for k, v in pk.items()}
         out.update(key=key, cached=True, path=path)
         return out
-    t0 = time.time()
-    pk = _grow_packing(p, meta, verbose)
-    pk["seconds"] = time.time() - t0
+    # grown in a single-threaded child process: with OpenMP (-j2) the force summation order varies from run to
+    # run and the growth (a chaotic dynamics) ends in a different packing; one thread makes it reproducible
+    import subprocess
+    import sys
+
+    from . import boot
+
     os.makedirs(cache_dir(), exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=cache_dir(), suffix=".npz.tmp")
     os.close(fd)
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    env.pop("YADE_BATCH", None)
+    code = ("import sys, json; sys.path.insert(0, %r); from yade_concrete import boot; boot.boot(%r); "
+            "from yade_concrete import specimen; specimen._worker(json.loads(sys.argv[1]), sys.argv[2], %r)"
+            % (os.path.dirname(os.path.dirname(os.path.abspath(__file__))), boot.build_dir(), bool(verbose)))
+    try:
+        r = subprocess.run(["/usr/bin/python3", "-c", code, json.dumps(p.as_dict()), tmp], env=env, stdout=None if verbose else subprocess.DEVNULL,
+                           stderr=subprocess.PIPE, text=True)
+        if r.returncode != 0:
+            raise RuntimeError(f"packing failed (exit {r.returncode}): {r.stderr[-2000:]}")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    with np.load(path) as f:
+        out = {k: (f[k].item() if f[k].ndim == 0 else f[k]) for k in f.files}
+    out.update(key=key, cached=False, path=path)
+    return out
+
+
+def _worker(pdict, tmp, verbose):
+    from . import params as P
+
+    p = P.Params(**pdict)
+    _, meta = packing_key(p)
+    t0 = time.time()
+    pk = _grow_packing(p, meta, verbose)
+    pk["seconds"] = time.time() - t0
     with open(tmp, "wb") as f:
         np.savez(f, **pk)
-    os.replace(tmp, path)
-    pk.update(key=key, cached=False, path=path)
-    return pk
 
 
 def solid_volume(r):
@@ -160,18 +189,20 @@ def _grow_packing(p, meta, verbose):
                 raise RuntimeError("packing: growth did not jam in 400,000 steps")
         x = np.array([[O.bodies[i].state.pos[k] for k in range(3)] + [O.bodies[i].shape.radius] for i in ids])
         # overlaps to remove: the largest sphere-sphere / sphere-wall penetration, relative to the radii
+        # overlaps to remove: the largest (r1 + r2) / distance over the touching pairs, from the positions
         pen = 0.0
-        rmin = min(O.bodies[i].shape.radius for i in ids)
         for I in O.interactions:
             if I.isReal and I.id1 in idset and I.id2 in idset:
-                pen = max(pen, I.geom.penetrationDepth / (2 * rmin))
+                b1, b2 = O.bodies[I.id1], O.bodies[I.id2]
+                d = (b1.state.pos - b2.state.pos).norm()
+                pen = max(pen, (b1.shape.radius + b2.shape.radius) / d - 1.0)
         steps = O.iter
     finally:
         O.resetThisScene()
         O.switchScene()
     # scale positions by f, radii to the nominal size: radius exactly R on average, no overlap left
     r_nom = x[:, 3] / scale
-    f = (1.0 / scale) * (1 + max(pen, 0.0))
+    f = (1.0 / scale) * (1 + max(pen, 0.0)) * (1 + 1e-9)
     xyz = x[:, :3] * f
     D, H = D0 * f, H0 * f
     if verbose:

@@ -28,7 +28,8 @@ def block(threads=1, record=False, sorted_order=False):
     O.bodies.append(pack.regularHexa(pack.inAlignedBox((0, 0, 0), (12 * R, 12 * R, 12 * R)), radius=R, gap=0, material=m))
     O.engines = [
         ForceResetter(),
-        InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=1.2)]),
+        # the collider too: its parallel sort creates interactions in a thread-dependent order (yade -j1 has 1 thread)
+        InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=1.2)], ompThreads=threads),
         InteractionLoop(
             [Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=1.2)],
             [Ip2_ConcreteMat_ConcreteMat_ConcretePhys()],

@@ -21,12 +21,13 @@ def parser(test):
     ap.add_argument("--vtk", type=int, default=0, help="VTKRecorder period in steps (0: no VTK)")
     ap.add_argument("--no-plots", action="store_true")
     ap.add_argument("--max-steps", type=int, default=None)
+    ap.add_argument("--resume", default=None, metavar="FOLDER", help="continue the run in FOLDER from its last checkpoint (other options are taken from it)")
     types = {f.name: f.type for f in dataclasses.fields(P.Params)}
     for name in ("n", "radius", "diameter", "aspect", "size_spread", "seed", "strain_rate", "damping", "young", "poisson", "friction_angle",
                  "density", "cohesion", "tensile_strength", "bond_range", "dt_safety", "stop_fraction", "strain_limit", "sample_every",
-                 "platen_friction", "platen_young", "cpm_rel_ductility", "agree_tol"):
+                 "platen_friction", "platen_young", "cpm_rel_ductility", "agree_tol", "checkpoint_every"):
         t = types[name]
-        conv = int if t in (int, "int") or name in ("n", "seed", "sample_every") else float
+        conv = int if t in (int, "int") or name in ("n", "seed", "sample_every", "checkpoint_every") else float
         ap.add_argument(P.cli_flag(name), dest=name, type=conv, default=None)
     return ap
 
@@ -45,6 +46,17 @@ def main(test, argv=None):
         a.update({k: getattr(table, k) for k in defaults})
     max_steps = a.pop("max_steps")
     plots = not a.pop("no_plots")
+    resume = a.pop("resume")
+    if resume:
+        from . import scene
+
+        try:
+            t = scene.resume(resume)
+        except P.ParamError as e:
+            print(f"{test}.py: error: {e}", file=sys.stderr)
+            sys.exit(2)
+        print(f"[yade-concrete] resuming {resume} at step {__import__('yade').O.iter}", flush=True)
+        return scene.run(t, max_steps)
     try:
         p = P.resolve(test=test, plots=plots, **a)
         out = p.out or os.path.join("runs", f"{test}-{p.grade}-{p.law}-n{P.estimate_n(p)}-s{p.seed}-{time.strftime('%Y%m%d-%H%M%S')}")

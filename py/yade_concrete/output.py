@@ -90,6 +90,22 @@ class RunFolder:
         self.w.writerow(self.cols)
         self.f.flush()
 
+    @classmethod
+    def reopen(cls, path, t):
+        """The run folder of a resumed run: series.csv rewritten (atomically) with the rows up to the checkpoint,
+        then appended to as the run goes on."""
+        self = cls.__new__(cls)
+        self.path = path
+        from .scene import SERIES_COLUMNS
+
+        self.cols = SERIES_COLUMNS
+        rows = list(zip(*[t.series[k] for k in self.cols]))
+        write_csv(os.path.join(path, "series.csv"), self.cols,
+                  [[repr(float(v)) if isinstance(v, float) else v for v in r] for r in rows])
+        self.f = open(os.path.join(path, "series.csv"), "a", newline="")
+        self.w = csv.writer(self.f)
+        return self
+
     def series_row(self, row):
         self.w.writerow([repr(float(row[k])) if isinstance(row[k], float) else row[k] for k in self.cols])
         self.f.flush()

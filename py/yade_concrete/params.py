@@ -132,6 +132,7 @@ class Params:
     # output
     out: str = None
     vtk: int = 0  # VTKRecorder period in steps (0: none)
+    checkpoint_every: int = 0  # steps between checkpoints (O.save of the scene + the run's state) in the run folder; 0: none
     plots: bool = True
     progress: bool = True
     calibrated: bool = False  # set when calibration/<grade>.json supplied the material
@@ -228,6 +229,8 @@ def _validate(p):
     n_est = estimate_n(p)
     if n_est < MIN_PARTICLES:
         raise ParamError(f"diameter/radius give about {n_est} particles: too few; at least {MIN_PARTICLES} needed")
+    if not isinstance(p.checkpoint_every, int) or isinstance(p.checkpoint_every, bool) or p.checkpoint_every < 0:
+        raise ParamError(f"checkpoint_every (--checkpoint-every) must be a non-negative integer number of steps, got {p.checkpoint_every!r}")
     if not isinstance(p.seed, int) or isinstance(p.seed, bool) or p.seed < 0:
         raise ParamError(f"seed (--seed) must be a non-negative integer, got {p.seed!r}")
 

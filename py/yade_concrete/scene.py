@@ -384,16 +384,108 @@ def brazilian(**kw):
 
 
 def run(t, max_steps=None):
-    """Run a built LabTest to its stop rule (blocking); returns its summary dict."""
+    """Run a built (or resumed) LabTest to its stop rule (blocking); returns its summary dict.
+    With p.checkpoint_every and a run folder, the run goes in chunks, each ended by a checkpoint."""
     from yade import O
 
-    if max_steps:
-        O.run(max_steps, True)
-        if not t.finished:
-            t.finish(f"max_steps {max_steps} reached")
-    else:
-        O.run()
-        O.wait()
+    every = t.p.checkpoint_every if t.out is not None else 0
+    end = t.iter0 + max_steps if max_steps else None
+    while not t.finished:
+        left = None if end is None else end - O.iter
+        if left is not None and left <= 0:
+            break
+        chunk = min(x for x in (every or None, left) if x) if (every or left) else None
+        if chunk:
+            O.run(chunk, True)
+        else:
+            O.run()
+            O.wait()
+            break
+        if every and not t.finished and (end is None or O.iter < end):
+            t.checkpoint()
     if not t.finished:
-        t.finish("stopped from outside")
+        t.finish(f"max_steps {max_steps} reached" if max_steps else "stopped from outside")
     return t.result
+
+
+# ---- checkpoints ------------------------------------------------------------------------------------------------
+# A checkpoint is the scene (O.save) plus the run's Python state (pickle), both written atomically in the run
+# folder. The running simulation then continues from the loaded checkpoint itself: O.load keeps only real
+# interactions and the collider rebuilds the others in its own order, so a run that went on from its
+# in-memory state would differ from a resumed one in the order of force sums (round-off). Going through the
+# saved state at every checkpoint makes a resumed run equal to the uninterrupted one, bit for bit at -j1.
+
+CHECKPOINT_SCENE, CHECKPOINT_STATE = "checkpoint.yade.gz", "checkpoint.pkl"
+_NOT_PICKLED = ("ig2", "ip2", "law", "bo1", "newton", "out")
+
+
+def _checkpoint(self):
+    import pickle
+
+    from yade import O
+
+    from . import output
+
+    scene_path = os.path.join(self.out.path, CHECKPOINT_SCENE)
+    tmp = os.path.join(self.out.path, ".checkpoint-tmp.yade.gz")
+    O.save(tmp)
+    state = {k: v for k, v in self.__dict__.items() if k not in _NOT_PICKLED}
+    state["_elapsed"] = time.time() - self.t_wall0
+    state["_iter"] = O.iter
+    os.replace(tmp, scene_path)
+    output.write_atomic(os.path.join(self.out.path, CHECKPOINT_STATE), pickle.dumps(state), mode="wb")
+    O.load(scene_path)
+    self._rebind()
+
+
+def _rebind(self):
+    """Point the LabTest at the engines of O's (re)loaded scene."""
+    from yade import O
+    import yade.wrapper as w
+
+    global _current
+    for e in O.engines:
+        if isinstance(e, w.InteractionLoop):
+            self.ig2 = e.geomDispatcher.functors[0]
+            self.ip2 = e.physDispatcher.functors[0]
+            self.law = e.lawDispatcher.functors[0]
+        elif isinstance(e, w.InsertionSortCollider):
+            self.bo1 = e.boundDispatcher.functors[0]
+        elif isinstance(e, w.NewtonIntegrator):
+            self.newton = e
+    _current = self
+
+
+def resume(folder, verbose=True):
+    """The LabTest of a run folder, continued from its last checkpoint (the run folder's series.csv is cut back
+    to the checkpoint). Run it with run(t)."""
+    import pickle
+
+    from yade import O
+
+    from . import abi, output
+
+    abi.check()
+    st = os.path.join(folder, CHECKPOINT_STATE)
+    sc = os.path.join(folder, CHECKPOINT_SCENE)
+    if not (os.path.isfile(st) and os.path.isfile(sc)):
+        raise P.ParamError(f"resume (--resume) {folder!r}: no checkpoint there ({CHECKPOINT_SCENE} and {CHECKPOINT_STATE}); "
+                           "run with --checkpoint-every N to make them")
+    with open(st, "rb") as f:
+        state = pickle.load(f)
+    t = LabTest.__new__(LabTest)
+    t.__dict__.update(state)
+    t.verbose = verbose
+    O.load(sc)
+    if O.iter != state["_iter"]:
+        raise P.ParamError(f"resume (--resume) {folder!r}: the checkpoint's scene (iteration {O.iter}) and state (iteration "
+                           f"{state['_iter']}) do not belong together")
+    t._rebind()
+    t.t_wall0 = time.time() - state["_elapsed"]
+    t.t_print = time.time()
+    t.out = output.RunFolder.reopen(folder, t)
+    return t
+
+
+LabTest.checkpoint = _checkpoint
+LabTest._rebind = _rebind

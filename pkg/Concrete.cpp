@@ -95,16 +95,26 @@ bool Law2_ScGeom_ConcretePhys_Concrete::go(shared_ptr<IGeom>& ig, shared_ptr<IPh
 	// contains only the code its features need.
 	ScGeom*       geom = static_cast<ScGeom*>(ig.get());
 	ConcretePhys* phys = static_cast<ConcretePhys*>(ip.get());
-	switch ((scene->trackEnergy ? 1 : 0) | (recordEvents ? 2 : 0) | (confinementFactor > 0 && confinement ? 4 : 0)) {
-		case 0: return goImpl<false, false, false>(geom, phys, I);
-		case 1: return goImpl<true, false, false>(geom, phys, I);
-		case 2: return goImpl<false, true, false>(geom, phys, I);
-		case 3: return goImpl<true, true, false>(geom, phys, I);
-		case 4: return goImpl<false, false, true>(geom, phys, I);
-		case 5: return goImpl<true, false, true>(geom, phys, I);
-		case 6: return goImpl<false, true, true>(geom, phys, I);
-		default: return goImpl<true, true, true>(geom, phys, I);
-	}
+	const int flags = (scene->trackEnergy ? 1 : 0) | (recordEvents ? 2 : 0) | (confinementFactor > 0 && confinement ? 4 : 0) | (rollingFriction > 0 ? 8 : 0);
+	using Impl      = bool (Law2_ScGeom_ConcretePhys_Concrete::*)(ScGeom*, ConcretePhys*, Interaction*);
+	static const Impl impl[16] = { &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, false, false, false>,
+		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, false, false, false>,
+		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, true, false, false>,
+		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, true, false, false>,
+		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, false, true, false>,
+		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, false, true, false>,
+		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, true, true, false>,
+		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, true, true, false>,
+		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, false, false, true>,
+		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, false, false, true>,
+		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, true, false, true>,
+		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, true, false, true>,
+		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, false, true, true>,
+		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, false, true, true>,
+		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, true, true, true>,
+		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, true, true, true> };
+	if (flags == 0) return goImpl<false, false, false, false>(geom, phys, I); // the paper's law: a direct call
+	return (this->*impl[flags])(geom, phys, I);
 }
 
 void ConcreteConfinement::action()
@@ -118,12 +128,17 @@ void ConcreteConfinement::action()
 		const ScGeom* g  = static_cast<const ScGeom*>(I->geom.get());
 		const Real    fn = p->normalForce.dot(g->normal);
 		const Real    h  = 0.5 * g->penetrationDepth;
-		meanStress[I->getId1()] += yade_concrete::meanStressShare(fn, Real(g->radius1 - h), Real(g->radius1));
-		meanStress[I->getId2()] += yade_concrete::meanStressShare(fn, Real(g->radius2 - h), Real(g->radius2));
+		if (signedStress) {
+			meanStress[I->getId1()] += yade_concrete::signedMeanStressShare(fn, Real(g->radius1 - h), Real(g->radius1));
+			meanStress[I->getId2()] += yade_concrete::signedMeanStressShare(fn, Real(g->radius2 - h), Real(g->radius2));
+		} else {
+			meanStress[I->getId1()] += yade_concrete::meanStressShare(fn, Real(g->radius1 - h), Real(g->radius1));
+			meanStress[I->getId2()] += yade_concrete::meanStressShare(fn, Real(g->radius2 - h), Real(g->radius2));
+		}
 	}
 }
 
-template <bool TrackEnergy, bool RecordEvents, bool Confinement>
+template <bool TrackEnergy, bool RecordEvents, bool Confinement, bool Rolling>
 bool Law2_ScGeom_ConcretePhys_Concrete::goImpl(ScGeom* geom, ConcretePhys* phys, Interaction* I)
 {
 	const Real fn = yade_concrete::normalForce(phys->kn, geom->penetrationDepth, phys->refPenetration);
@@ -135,8 +150,8 @@ bool Law2_ScGeom_ConcretePhys_Concrete::goImpl(ScGeom* geom, ConcretePhys* phys,
 		const size_t             i1 = I->getId1(), i2 = I->getId2();
 		if (i1 < ms.size() && i2 < ms.size()) {
 			const Real rmin = math::min(geom->radius1, geom->radius2);
-			tensileLimit    = yade_concrete::confinedLimit(tensileLimit, confinementFactor, rmin, ms[i1], ms[i2]);
-			cohesionLimit   = yade_concrete::confinedLimit(cohesionLimit, confinementFactor, rmin, ms[i1], ms[i2]);
+			tensileLimit    = yade_concrete::confinedLimit(tensileLimit, confinementFactor, rmin, ms[i1], ms[i2], confinementCap);
+			cohesionLimit   = yade_concrete::confinedLimit(cohesionLimit, confinementFactor, rmin, ms[i1], ms[i2], confinementCap);
 		}
 	}
 	const bool                   wasBonded = phys->bonded;
@@ -177,6 +192,20 @@ bool Law2_ScGeom_ConcretePhys_Concrete::goImpl(ScGeom* geom, ConcretePhys* phys,
 	}
 	if (!out.keep) return false;
 	phys->normalForce = fn * geom->normal;
+	if (Rolling) {
+		// relative rotation increment, tangent part; moment rotated with the contact frame like Fs
+		const Vector3r& n  = geom->normal;
+		Vector3r&       m  = geom->rotate(phys->rollingMoment);
+		Vector3r        dr = (Body::byId(I->getId2(), scene)->state->angVel - Body::byId(I->getId1(), scene)->state->angVel) * scene->dt;
+		dr -= n.dot(dr) * n;
+		m += (rollingStiffness * phys->ks * geom->radius1 * geom->radius2) * dr;
+		m -= n.dot(m) * n;
+		const Real mslip = yade_concrete::rollingStep(m, fn, rollingFriction, math::min(geom->radius1, geom->radius2));
+		if (TrackEnergy && mslip > 0 && rollingStiffness > 0 && phys->ks > 0)
+			scene->energy->add(mslip * m.norm() / (rollingStiffness * phys->ks * geom->radius1 * geom->radius2), "plastDissip", plastDissipIx, false);
+		scene->forces.addTorque(I->getId1(), m);
+		scene->forces.addTorque(I->getId2(), -m);
+	}
 	if (TrackEnergy)
 		scene->energy->add(yade_concrete::elasticEnergy(phys->kn, fn, phys->ks, fs.squaredNorm()), "elastPotential", elastPotentialIx, /*reset*/ true);
 	const Vector3r force = -phys->normalForce - fs;

@@ -56,6 +56,7 @@ public:
 		((Real, cohesionLimit, 0, , "$F_{s,max}=C R_{min}^2$ [N]: cohesive part of the shear strength of an intact bond."))
 		((Real, refPenetration, 0, , "Penetration depth (negative: gap) at which the normal force is zero. For a bond, the one at bonding, so that bonding creates no prestress; 0 for contacts that were never bonded."))
 		((int, failureMode, 0, , "0: no failure; 1: bond broken in tension (the interaction is then removed); 2: bond broken in shear (the contact goes on, frictional)."))
+		((Vector3r, rollingMoment, Vector3r::Zero(), , "Rolling-resistance option: the moment the contact applies to body 1 (body 2 gets its opposite) [N m]; zero unless :yref:`rollingFriction<Law2_ScGeom_ConcretePhys_Concrete.rollingFriction>` > 0."))
 		,
 		createIndex();
 	);
@@ -100,6 +101,7 @@ public:
 		"Place it before :yref:`InteractionLoop`: it reads the forces of the previous step, "
 		"$\\sigma_i=\\sum_c \\max(F_n,0)\\,l_c/(3V_i)$ with $l_c$ the branch length and $V_i=\\frac{4}{3}\\pi R_i^3$.",
 		((std::vector<Real>, meanStress, , (Attr::readonly | Attr::noSave), "Mean compressive stress of each body [Pa], indexed by id (recomputed every step from the saved forces)."))
+		((bool, signedStress, false, , "Keep the sign of the contact forces: tensile forces (bonds in tension) lower the mean stress, $\\sigma_i=\\sum_c F_n l_c/(3V_i)$, instead of counting only compressive ones."))
 	);
 	// clang-format on
 };
@@ -109,7 +111,7 @@ REGISTER_SERIALIZABLE(ConcreteConfinement);
 class Law2_ScGeom_ConcretePhys_Concrete : public LawFunctor {
 public:
 	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
-	template <bool TrackEnergy, bool RecordEvents, bool Confinement> bool goImpl(ScGeom* geom, ConcretePhys* phys, Interaction* I);
+	template <bool TrackEnergy, bool RecordEvents, bool Confinement, bool Rolling> bool goImpl(ScGeom* geom, ConcretePhys* phys, Interaction* I);
 	Real                            elasticEnergy() const;
 	long                            countBonds() const;
 	boost::python::dict             pyBreakEvents() const;
@@ -135,6 +137,9 @@ public:
 		((long, bondsBrokenShear, 0, , "Bonds broken in shear so far (atomic counter, -j safe)."))
 		((std::vector<Real>, breakEventData, , , "Break events, 10 numbers each: iter, time, id1, id2, contact point x, y, z, failureMode, normal force (positive compressive), shear force norm at break. Read it as arrays with ``breakEvents()``."))
 		((Real, confinementFactor, 0, , "Confinement option (off when 0): a bond's tensile and cohesive limits grow by $\\beta R_{min}^2\\sigma_m$, $\\sigma_m$ the smaller mean compressive stress of its two particles from :yref:`confinement<Law2_ScGeom_ConcretePhys_Concrete.confinement>`; $\\beta$ is this factor."))
+		((Real, confinementCap, INFINITY, , "Confinement option: the gain of a limit is at most this multiple of the limit itself, $F_{eff}=F+\\min(\\beta R_{min}^2\\sigma_m,\\ \\mathrm{cap}\\,F)$; ``inf``: no cap."))
+		((Real, rollingStiffness, 0, , "Rolling-resistance option (on when :yref:`rollingFriction<Law2_ScGeom_ConcretePhys_Concrete.rollingFriction>` > 0): $\\alpha_r$ of the rolling stiffness $k_r=\\alpha_r k_s R_1R_2$; the moment grows by $k_r$ times the tangent part of $(\\omega_2-\\omega_1)\\Delta t$."))
+		((Real, rollingFriction, 0, , "Rolling-resistance option (off when 0): $\\eta_r$ of the plastic limit $|M|\\le\\eta_r R_{min}\\max(F_n,0)$; only compressed contacts (bonded or not) resist rolling, a bond in tension carries no moment. A surrogate of the interlock of angular grains (Iwashita & Oda 1998)."))
 		((shared_ptr<ConcreteConfinement>, confinement, , , "The :yref:`ConcreteConfinement` engine (also in O.engines, before InteractionLoop) whose particle stresses the confinement option uses."))
 		((string, numericError, "", Attr::readonly, "Set (and the simulation stopped) when a non-finite force appeared: usually a time step above the critical one."))
 		((int, elastPotentialIx, -1, (Attr::hidden | Attr::noSave), "Index in O.energy"))

@@ -103,11 +103,15 @@ template <class Real, class Vec3> inline Outcome step(bool& bonded, Real fn, Vec
 //   F_eff = F + beta * Rmin^2 * sigma_m,   sigma_m = min(sigma_a, sigma_b), each sigma_i >= 0 (compression),
 // sigma_i = sum over the particle's contacts of max(Fn, 0) * l / (3 V_i) (l the branch length, V_i = 4/3 pi R_i^3),
 // the particle's mean stress from its contact forces, taken from the previous step.
-template <class Real> inline Real confinedLimit(Real limit, Real beta, Real rmin, Real sigmaA, Real sigmaB)
+// With a cap (Law2.confinementCap, +inf = none): the gain is at most cap * limit,
+//   F_eff = F + min(beta * Rmin^2 * sigma_m, cap * F).
+template <class Real> inline Real confinedLimit(Real limit, Real beta, Real rmin, Real sigmaA, Real sigmaB, Real cap = Real(INFINITY))
 {
 	Real s = sigmaA < sigmaB ? sigmaA : sigmaB;
 	if (!(s > 0)) s = 0;
-	return limit + beta * rmin * rmin * s;
+	Real gain = beta * rmin * rmin * s;
+	if (cap < Real(INFINITY) && gain > cap * limit) gain = cap * limit;
+	return limit + gain;
 }
 
 // One contact's share of a particle's mean stress: max(Fn, 0) l / (3 V) with V = 4/3 pi R^3.
@@ -115,6 +119,31 @@ template <class Real> inline Real meanStressShare(Real fn, Real branch, Real rad
 {
 	const Real pi = Real(3.14159265358979323846);
 	return fn > 0 ? fn * branch / (4 * pi * radius * radius * radius) : Real(0);
+}
+
+// The same share with the sign of the force kept (ConcreteConfinement.signedStress): tensile contact forces
+// lower the particle's mean stress, fn l / (3 V).
+template <class Real> inline Real signedMeanStressShare(Real fn, Real branch, Real radius)
+{
+	const Real pi = Real(3.14159265358979323846);
+	return fn * branch / (4 * pi * radius * radius * radius);
+}
+
+// Rolling resistance (Law2.rollingStiffness, Law2.rollingFriction): a contact carries a moment M (tangent to the
+// contact plane), incremented elastically by kr times the relative rotation increment (omega2 - omega1) dt
+// (its tangent part) and limited plastically to |M| <= eta Rmin max(Fn, 0): only a compressed contact resists
+// rolling (a bond in tension carries none), a lumped account of the interlock of non-spherical grains
+// (Iwashita & Oda 1998). kr = alphaR ks R1 R2 (as CohFrictMat's alphaKr). Cuts `m` in place; returns the
+// plastic part |M_trial| - |M| (>= 0).
+template <class Real> inline Real rollingLimit(Real eta, Real rmin, Real fn) { return fn > 0 ? eta * rmin * fn : Real(0); }
+template <class Real, class Vec3> inline Real rollingStep(Vec3& m, Real fn, Real eta, Real rmin)
+{
+	const Real lim = rollingLimit(eta, rmin, fn);
+	const Real m2  = m.squaredNorm();
+	if (m2 <= lim * lim) return Real(0);
+	const Real norm = std::sqrt(m2);
+	m *= lim / norm;
+	return norm - lim;
 }
 
 // Strength scatter: a bond's limits times a Weibull factor of modulus m and mean 1, drawn from a hash of the

@@ -182,3 +182,43 @@ TEST(Scatter, WeibullFactorHasMeanOne)
 		mean += weibullFactor((i + 0.5) / n, 6.0);
 	EXPECT_NEAR(mean / n, 1.0, 1e-3);
 }
+
+TEST(Confinement, CapLimitsTheGain)
+{
+	// gain 0.5 * (1e-3)^2 * 4 MPa = 2 N; cap 0.1 * 10 N = 1 N -> 11 N; a cap above the gain changes nothing
+	EXPECT_DOUBLE_EQ(confinedLimit(10.0, 0.5, 1e-3, 6e6, 4e6, 0.1), 11.0);
+	EXPECT_DOUBLE_EQ(confinedLimit(10.0, 0.5, 1e-3, 6e6, 4e6, 1.0), 12.0);
+	EXPECT_DOUBLE_EQ(confinedLimit(0.0, 0.5, 1e-3, 6e6, 4e6), 2.0); // no cap: 0 * inf never computed
+	EXPECT_DOUBLE_EQ(confinedLimit(0.0, 0.5, 1e-3, 6e6, 4e6, 3.0), 0.0);
+}
+
+TEST(Confinement, SignedShareKeepsTension)
+{
+	// a sphere with 4 compressive contacts of 3 N and 2 tensile of 3 N, branch R: sigma = (4 - 2) 3 R / (4 pi R^3)
+	const double F = 3.0, R = 2e-3;
+	double       s = 0, u = 0;
+	for (int k = 0; k < 6; ++k) {
+		s += signedMeanStressShare(k < 4 ? F : -F, R, R);
+		u += meanStressShare(k < 4 ? F : -F, R, R);
+	}
+	EXPECT_NEAR(s, 2 * F / (4 * M_PI * R * R), 1e-9);
+	EXPECT_NEAR(u, 4 * F / (4 * M_PI * R * R), 1e-9);
+}
+
+TEST(Rolling, MomentCutToEtaRFn)
+{
+	// limit 0.5 * 1e-3 m * 100 N = 0.05 N m; trial (0.03, 0.04, 0) has |M| = 0.05: kept
+	V m(0.03, 0.04, 0);
+	EXPECT_DOUBLE_EQ(rollingStep(m, 100.0, 0.5, 1e-3), 0.0);
+	EXPECT_DOUBLE_EQ(m.x(), 0.03);
+	// trial (0.06, 0.08, 0), |M| = 0.1: cut to 0.05 along the same direction, plastic part 0.05
+	m = V(0.06, 0.08, 0);
+	EXPECT_NEAR(rollingStep(m, 100.0, 0.5, 1e-3), 0.05, 1e-15);
+	EXPECT_NEAR(m.x(), 0.03, 1e-15);
+	EXPECT_NEAR(m.y(), 0.04, 1e-15);
+	// tension: no moment at all
+	m = V(0.06, 0.08, 0);
+	rollingStep(m, -5.0, 0.5, 1e-3);
+	EXPECT_EQ(m.squaredNorm(), 0.0);
+	EXPECT_EQ(rollingLimit(0.5, 1e-3, -5.0), 0.0);
+}

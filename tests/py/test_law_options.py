@@ -1,0 +1,144 @@
+"""The law's optional sub-models added for the strength-ratio study (issue 10), in scenes of 2-3 spheres with
+prescribed motions, against hand-computed answers: the signed mean stress of ConcreteConfinement, the cap of
+the confinement gain (Law2.confinementCap), and rolling resistance (Law2.rollingStiffness, rollingFriction)."""
+import math
+
+import pytest
+from yade import O, utils
+from yade.wrapper import ConcreteConfinement
+
+from test_law import E, NU, T, bond_first_step, engines, material
+
+R = 1e-3
+
+
+def law():
+    return O.engines[2].lawDispatcher.functors[0] if len(O.engines) == 4 else O.engines[3].lawDispatcher.functors[0]
+
+
+def squeeze(bodies, vel, steps):
+    for b in bodies:
+        O.bodies[b].state.vel = vel(b)
+    O.run(steps, True)
+    for b in bodies:
+        O.bodies[b].state.vel = (0, 0, 0)
+
+
+@pytest.mark.parametrize("signed", [False, True])
+def test_signed_mean_stress_counts_tension(signed):
+    """A with B on top (pushed down by delta: compression Fc) and D beside it (pulled along x by d: bond tension
+    Ft): sigma_A = (Fc l_c - Ft l_t) / (4 pi R^3) signed, Fc l_c / (4 pi R^3) compressive-only."""
+    m = material(tensileStrength=1e12, cohesion=1e12)
+    A, B, D = (O.bodies.append(utils.sphere(p, R, material=m, fixed=True)) for p in [(0, 0, 0), (0, 0, 2 * R), (2 * R, 0, 0)])
+    engines(1.05)
+    conf = ConcreteConfinement(signedStress=signed)
+    O.engines = O.engines[:2] + [conf] + O.engines[2:]
+    O.dt = 1e-7
+    bond_first_step(1.05)
+    delta, d = 2e-6, 1e-6
+    O.bodies[B].state.vel = (0, 0, -delta / (100 * O.dt))
+    O.bodies[D].state.vel = (d / (100 * O.dt), 0, 0)
+    O.run(100, True)
+    O.bodies[B].state.vel = O.bodies[D].state.vel = (0, 0, 0)
+    O.run(2, True)
+    ic, it = O.interactions[A, B], O.interactions[A, D]
+    fc, ft = ic.phys.normalForce.dot(ic.geom.normal), it.phys.normalForce.dot(it.geom.normal)
+    assert fc == pytest.approx(E * R * delta, rel=1e-6)  # Kn = Ec R
+    assert ft == pytest.approx(-E * R * d, rel=1e-6)
+    lc, lt = R - ic.geom.penetrationDepth / 2, R - it.geom.penetrationDepth / 2
+    want = (fc * lc + (ft * lt if signed else 0.0)) / (4 * math.pi * R**3)
+    assert conf.meanStress[A] == pytest.approx(want, rel=1e-9)
+
+
+def test_confinement_cap_limits_the_gain():
+    """The confined A-D bond of test_law's confinement test, with a cap 0.25: it breaks at 1.25 T R^2, not at
+    T R^2 + beta R^2 sigma (which is > 1.5 T R^2 there)."""
+    beta, delta, cap = 0.8, 2e-6, 0.25
+    m = material()
+    A, D, B, Eb = (O.bodies.append(utils.sphere(p, R, material=m, fixed=True)) for p in
+                   [(0, 0, 0), (2 * R - 1e-9, 0, 0), (0, 0, 2 * R - 1e-9), (2 * R - 1e-9, 0, 2 * R - 1e-9)])
+    engines(1.05)
+    conf = ConcreteConfinement()
+    O.engines = O.engines[:2] + [conf] + O.engines[2:]
+    lw = law()
+    lw.confinement, lw.confinementFactor, lw.confinementCap = conf, beta, cap
+    O.dt = 1e-7
+    bond_first_step(1.05)
+    squeeze((B, Eb), lambda b: (0, 0, -delta / (100 * O.dt)), 100)
+    O.run(2, True)
+    iz = O.interactions[A, B]
+    sigma = conf.meanStress[A]
+    assert beta * R**2 * sigma > 0.5 * T * R**2  # uncapped the gain would exceed the cap by far
+    limit = T * R**2 * (1 + cap)
+    kn, v = O.interactions[A, D].phys.kn, 1e-3
+    for b in (D, Eb):
+        O.bodies[b].state.vel = (v, 0, 0)
+    peak = 0.0
+    for _ in range(5000):
+        O.step()
+        if not (O.interactions.has(A, D) and O.interactions[A, D].isReal):
+            break
+        i = O.interactions[A, D]
+        peak = max(peak, -i.phys.normalForce.dot(i.geom.normal))
+    else:
+        pytest.fail("the capped bond never broke")
+    assert limit - kn * v * O.dt * 2 <= peak <= limit
+    assert iz.phys.tensileLimit == pytest.approx(T * R**2)
+
+
+def rolling_pair(eta, alpha, delta=2e-6, tensile=False):
+    """a at the origin, b on top: bonded, then pressed together by delta (or pulled apart by delta/2)."""
+    m = material(tensileStrength=1e12, cohesion=1e12)
+    a = O.bodies.append(utils.sphere((0, 0, 0), R, material=m, fixed=True))
+    b = O.bodies.append(utils.sphere((0, 0, 2 * R), R, material=m, fixed=True))
+    engines(1.05)
+    lw = law()
+    lw.rollingFriction, lw.rollingStiffness = eta, alpha
+    O.dt = 1e-7
+    bond_first_step(1.05)
+    dz = delta / 2 if tensile else -delta
+    squeeze((b,), lambda _: (0, 0, dz / (100 * O.dt)), 100)
+    O.step()
+    return a, b
+
+
+def test_rolling_moment_elastic_then_cut_at_eta_R_Fn():
+    """a spins +w about y, b -w: pure rolling (the contact points move together, no shear); the relative rotation
+    grows by -2 w dt per step about y, the moment on a by kr (-2 w dt), kr = alpha Ks R R, up to eta R Fn."""
+    eta, alpha, w = 0.2, 0.5, 1.0
+    a, b = rolling_pair(eta, alpha)
+    I = O.interactions[a, b]
+    fn = I.phys.normalForce.dot(I.geom.normal)
+    assert fn == pytest.approx(E * R * 2e-6, rel=1e-6)
+    kr = alpha * (NU * E * R) * R * R  # Ks = nu_c Ec R
+    O.bodies[a].state.angVel = (0, w, 0)
+    O.bodies[b].state.angVel = (0, -w, 0)
+    n = 5
+    O.run(n, True)
+    # elastic: after n steps (the torque is of the last step)
+    assert I.phys.shearForce.norm() < 1e-9 * fn
+    assert O.forces.t(a)[1] == pytest.approx(-kr * 2 * w * O.dt * n, rel=1e-6)
+    assert O.forces.t(b)[1] == pytest.approx(kr * 2 * w * O.dt * n, rel=1e-6)
+    lim = eta * R * fn
+    n_el = lim / (kr * 2 * w * O.dt)
+    O.run(int(2 * n_el) + 10, True)
+    I = O.interactions[a, b]
+    assert I.phys.rollingMoment.norm() == pytest.approx(eta * R * I.phys.normalForce.dot(I.geom.normal), rel=1e-6)
+    assert O.forces.t(a).norm() == pytest.approx(lim, rel=1e-3)
+
+
+def test_rolling_none_in_tension_and_none_when_off():
+    a, b = rolling_pair(0.2, 0.5, tensile=True)  # a bond in tension carries no moment
+    O.bodies[a].state.angVel = (0, 1.0, 0)
+    O.bodies[b].state.angVel = (0, -1.0, 0)
+    O.run(5, True)
+    I = O.interactions[a, b]
+    assert I.phys.normalForce.dot(I.geom.normal) < 0
+    assert I.phys.rollingMoment.norm() == 0
+    assert O.forces.t(a).norm() < 1e-12
+    O.reset()
+    a, b = rolling_pair(0.0, 0.5)  # the paper's law: no moment
+    O.bodies[a].state.angVel = (0, 1.0, 0)
+    O.bodies[b].state.angVel = (0, -1.0, 0)
+    O.run(5, True)
+    assert O.forces.t(a).norm() < 1e-12

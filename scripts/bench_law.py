@@ -17,7 +17,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
-LAWS = ("concrete", "cohfrict", "cpm")
+LAWS = ("concrete", "cohfrict", "cpm")  # also: concrete6d (ours on ScGeom6D: what the 6D geometry costs)
 
 
 def worker(law, n, steps, range_):
@@ -33,9 +33,10 @@ def worker(law, n, steps, range_):
     sp = pack.randomDensePack(pack.inAlignedBox((0, 0, 0), (side, side, side)), radius=R, rRelFuzz=0, spheresInCell=2000,
                               memoizeDb=os.path.join(cache, "bench-cube.sqlite"), returnSpherePack=True, seed=1)
     E, huge = 30e9, 1e30
-    if law == "concrete":
+    if law in ("concrete", "concrete6d"):  # concrete6d: ours on ScGeom6D, the cost of the 6D geometry alone
         mat = w.ConcreteMat(young=E, poisson=0.2, frictionAngle=math.radians(30), density=2340, tensileStrength=huge, cohesion=huge)
-        ig, ip, lw = w.Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=range_), w.Ip2_ConcreteMat_ConcreteMat_ConcretePhys(), w.Law2_ScGeom_ConcretePhys_Concrete()
+        ig6 = w.Ig2_Sphere_Sphere_ScGeom6D if law == "concrete6d" else w.Ig2_Sphere_Sphere_ScGeom
+        ig, ip, lw = ig6(interactionDetectionFactor=range_), w.Ip2_ConcreteMat_ConcreteMat_ConcretePhys(), w.Law2_ScGeom_ConcretePhys_Concrete()
     elif law == "cohfrict":
         mat = w.CohFrictMat(young=E, poisson=0.2, frictionAngle=math.radians(30), density=2340, normalCohesion=huge, shearCohesion=huge,
                             isCohesive=True, momentRotationLaw=False, fragile=True)

@@ -55,7 +55,7 @@ def initial_gap_stats():
     pen = np.array([I.geom.penetrationDepth for I in O.interactions if I.isReal and hasattr(I.geom, "penetrationDepth")
                     and type(O.bodies[I.id1].shape).__name__ == "Sphere" and type(O.bodies[I.id2].shape).__name__ == "Sphere"])
     return dict(bonds_with_gap=int(np.sum(pen < 0)), bonds_with_overlap=int(np.sum(pen > 0)),
-                mean_gap_over_R=float(-np.mean(pen[pen < 0])) if np.any(pen < 0) else 0.0)
+                mean_gap_m=float(-np.mean(pen[pen < 0])) if np.any(pen < 0) else 0.0)
 
 
 def run_one(test, variant, max_steps=None, **kw):

@@ -25,10 +25,13 @@ def parser(test):
     types = {f.name: f.type for f in dataclasses.fields(P.Params)}
     for name in ("n", "radius", "diameter", "aspect", "size_spread", "seed", "strain_rate", "damping", "young", "poisson", "friction_angle",
                  "density", "cohesion", "tensile_strength", "bond_range", "dt_safety", "stop_fraction", "strain_limit", "sample_every",
-                 "platen_friction", "platen_young", "cpm_rel_ductility", "agree_tol", "checkpoint_every"):
+                 "platen_friction", "platen_young", "cpm_rel_ductility", "agree_tol", "checkpoint_every",
+                 "confinement_factor", "confinement_cap", "weibull_modulus", "rolling_friction", "rolling_stiffness"):
         t = types[name]
         conv = int if t in (int, "int") or name in ("n", "seed", "sample_every", "checkpoint_every") else float
         ap.add_argument(P.cli_flag(name), dest=name, type=conv, default=None)
+    ap.add_argument(P.cli_flag("confinement_signed"), dest="confinement_signed", action="store_const", const=True, default=None,
+                    help="confinement option: the mean stress counts tensile contact forces too (see docs/strength_ratio.md)")
     return ap
 
 

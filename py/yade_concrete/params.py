@@ -89,6 +89,24 @@ CPP_NAME = {
 }
 
 
+# Optional sub-models of our law (issue 10, docs/strength_ratio.md), all OFF by default: `--law concrete` alone
+# is the paper's law. Python field -> (C++ object, attribute); CLI flag = cli_flag(field).
+LAW_OPTIONS = {
+    "confinement_factor": ("Law2_ScGeom_ConcretePhys_Concrete", "confinementFactor"),  # beta; > 0 adds a ConcreteConfinement engine
+    "confinement_signed": ("ConcreteConfinement", "signedStress"),  # sigma_m counts tensile forces too
+    "confinement_cap": ("Law2_ScGeom_ConcretePhys_Concrete", "confinementCap"),  # gain <= cap * limit (None: no cap)
+    "weibull_modulus": ("Ip2_ConcreteMat_ConcreteMat_ConcretePhys", "weibullModulus"),  # 0: no scatter; weibullSeed = seed
+    "rolling_friction": ("Law2_ScGeom_ConcretePhys_Concrete", "rollingFriction"),  # eta_r; 0: no rolling resistance
+    "rolling_stiffness": ("Law2_ScGeom_ConcretePhys_Concrete", "rollingStiffness"),  # alpha_r, kr = alpha_r ks R1 R2
+}
+
+
+def law_options_on(p):
+    """The law options of p that are switched on (field -> value)."""
+    return {k: getattr(p, k) for k in LAW_OPTIONS
+            if k not in ("rolling_stiffness",) and getattr(p, k) not in (None, False, 0, 0.0)}
+
+
 def cli_flag(field):
     return "--" + field.replace("_", "-")
 
@@ -111,6 +129,13 @@ class Params:
     cohesion: float = None
     tensile_strength: float = None
     cpm_rel_ductility: float = 5.0
+    # optional sub-models of our law (LAW_OPTIONS; all off by default = the paper's law)
+    confinement_factor: float = 0.0
+    confinement_signed: bool = False
+    confinement_cap: float = None
+    weibull_modulus: float = 0.0
+    rolling_friction: float = 0.0
+    rolling_stiffness: float = 1.0
     # specimen: give n, or diameter; radius is the sphere radius (mean, with size_spread)
     n: int = None
     radius: float = 2e-3
@@ -204,6 +229,13 @@ def _positive(p, names, allow_zero=False):
 
 
 def _validate(p):
+    _positive(p, ["confinement_factor", "weibull_modulus", "rolling_friction", "rolling_stiffness"], allow_zero=True)
+    if p.confinement_cap is not None:
+        _positive(p, ["confinement_cap"], allow_zero=True)
+    if not isinstance(p.confinement_signed, bool):
+        raise ParamError(f"confinement_signed ({cli_flag('confinement_signed')}) must be true or false, got {p.confinement_signed!r}")
+    if p.law != "concrete" and law_options_on(p):
+        raise ParamError(f"{sorted(law_options_on(p))} are options of --law concrete only, not of {p.law!r}")
     _positive(p, ["young", "density", "radius", "aspect", "strain_rate", "bond_range", "dt_safety", "platen_young", "strain_limit",
                   "sample_every", "cpm_rel_ductility"])
     _positive(p, ["poisson", "cohesion", "tensile_strength", "damping", "size_spread", "stop_fraction", "agree_tol", "vtk"], allow_zero=True)

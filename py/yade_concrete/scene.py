@@ -92,12 +92,23 @@ class LabTest:
             ig2 = w.Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=rb, label="ig2ss")
             ip2 = w.Ip2_ConcreteMat_ConcreteMat_ConcretePhys(cohesiveThresholdIter=10, label="ip2")
             law = w.Law2_ScGeom_ConcretePhys_Concrete(recordEvents=True, label="law")
+            # optional sub-models (params.LAW_OPTIONS), off by default
+            if p.weibull_modulus > 0:
+                ip2.weibullModulus, ip2.weibullSeed = float(p.weibull_modulus), int(p.seed)
+            if p.rolling_friction > 0:
+                law.rollingFriction, law.rollingStiffness = float(p.rolling_friction), float(p.rolling_stiffness)
+            if p.confinement_factor > 0:
+                self.confinement = w.ConcreteConfinement(signedStress=bool(p.confinement_signed), label="confinement")
+                law.confinement, law.confinementFactor = self.confinement, float(p.confinement_factor)
+                if p.confinement_cap is not None:
+                    law.confinementCap = float(p.confinement_cap)
         self.bo1 = w.Bo1_Sphere_Aabb(aabbEnlargeFactor=rb, label="bo1s")
         self.ig2, self.ip2, self.law = ig2, ip2, law
         self.newton = w.NewtonIntegrator(damping=p.damping, label="newton")
         O.engines = [
             w.ForceResetter(),
             w.InsertionSortCollider([self.bo1, w.Bo1_Wall_Aabb()], verletDist=0.1 * p.radius),
+        ] + ([self.confinement] if getattr(self, "confinement", None) is not None else []) + [
             w.InteractionLoop([ig2, w.Ig2_Wall_Sphere_ScGeom()], [ip2, w.Ip2_FrictMat_FrictMat_FrictPhys()],
                               [law, w.Law2_ScGeom_FrictPhys_CundallStrack()]),
             self.newton,
@@ -416,7 +427,7 @@ def run(t, max_steps=None):
 # saved state at every checkpoint makes a resumed run equal to the uninterrupted one, bit for bit at -j1.
 
 CHECKPOINT_SCENE, CHECKPOINT_STATE = "checkpoint.yade.gz", "checkpoint.pkl"
-_NOT_PICKLED = ("ig2", "ip2", "law", "bo1", "newton", "out")
+_NOT_PICKLED = ("ig2", "ip2", "law", "bo1", "newton", "out", "confinement")
 
 
 def _checkpoint(self):
@@ -453,6 +464,8 @@ def _rebind(self):
             self.bo1 = e.boundDispatcher.functors[0]
         elif isinstance(e, w.NewtonIntegrator):
             self.newton = e
+        elif isinstance(e, w.ConcreteConfinement):
+            self.confinement = e
     _current = self
 
 

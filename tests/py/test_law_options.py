@@ -142,3 +142,37 @@ def test_rolling_none_in_tension_and_none_when_off():
     O.bodies[b].state.angVel = (0, -1.0, 0)
     O.run(5, True)
     assert O.forces.t(a).norm() < 1e-12
+
+
+def test_options_default_off_and_one_name_per_concept():
+    """params field <-> CLI flag <-> C++ attribute; `--law concrete` alone has none of the options."""
+    from yade_concrete import cli, params as P
+
+    assert P.law_options_on(P.resolve(test="compression")) == {}
+    a = vars(cli.parser("compression").parse_args(["--confinement-factor", "0.5", "--confinement-signed", "--confinement-cap", "3",
+                                                     "--weibull-modulus", "2", "--rolling-friction", "0.3", "--rolling-stiffness", "0.5"]))
+    p = P.resolve(test="compression", **{k: v for k, v in a.items() if k in P.LAW_OPTIONS})
+    assert P.law_options_on(p) == dict(confinement_factor=0.5, confinement_signed=True, confinement_cap=3.0, weibull_modulus=2.0,
+                                       rolling_friction=0.3)
+    assert vars(cli.parser("compression").parse_args([]))["confinement_signed"] is None
+    with pytest.raises(P.ParamError):
+        P.resolve(test="compression", law="cohfrict", weibull_modulus=2.0)
+
+
+def test_scene_applies_the_options():
+    import yade.wrapper as w
+    from yade_concrete import scene
+
+    t = scene.build(test="compression", preset="quick", plots=False, progress=False, verbose=False, confinement_factor=0.5,
+                    confinement_signed=True, confinement_cap=3.0, weibull_modulus=2.0, rolling_friction=0.3, rolling_stiffness=0.5)
+    kinds = [type(e) for e in O.engines]
+    assert kinds.index(w.ConcreteConfinement) == kinds.index(w.InteractionLoop) - 1
+    assert t.law.confinement is not None and t.law.confinement.signedStress
+    assert (t.law.confinementFactor, t.law.confinementCap, t.law.rollingFriction, t.law.rollingStiffness) == (0.5, 3.0, 0.3, 0.5)
+    assert (t.ip2.weibullModulus, t.ip2.weibullSeed) == (2.0, 1)
+    limits = [I.phys.tensileLimit for I in O.interactions if isinstance(I.phys, w.ConcretePhys) and I.phys.bonded]
+    assert min(limits) < 0.5 * max(limits)  # the scatter acted at bonding
+    O.reset()
+    t = scene.build(test="compression", preset="quick", plots=False, progress=False, verbose=False)
+    assert w.ConcreteConfinement not in [type(e) for e in O.engines]
+    assert (t.law.confinementFactor, t.law.rollingFriction, t.ip2.weibullModulus) == (0, 0, 0)

@@ -1,0 +1,19 @@
+"""Strength-ratio study (issue 10): /usr/bin/python3 scripts/strength_ratio.py [--n 800 2000 ...] [--table-only]
+
+Runs the candidate table of py/yade_concrete/ratio.py (PLAN: candidates x N x seeds x platen frictions, both
+tests; each run a fresh process, its result kept in results/strength_ratio/<run>.json, so an interrupted study
+resumes), then writes docs/strength_ratio.md from every JSON found."""
+import argparse
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "py"))
+from yade_concrete import ratio  # noqa: E402
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--n", type=int, nargs="*", default=None, help="only the plan rows of these N")
+ap.add_argument("--table-only", action="store_true", help="write the document from the kept runs, run nothing")
+a = ap.parse_args()
+if not a.table_only:
+    ratio.study(only_n=a.n)
+print(ratio.write_doc())

@@ -1,0 +1,75 @@
+"""Speed against accuracy for the C25 tests (issue 7): one-at-a-time sweeps of resolution, time-step safety,
+strain rate and damping around a base point; errors against the most accurate point, seed spreads; a table
+(markdown + JSON) and a Pareto plot (error against wall time).
+
+    /usr/bin/python3 scripts/tradeoff.py [--tests compression,brazilian] [--seeds 1,2,3] [--out bench/tradeoff]
+
+Every run is kept as one JSON in the results folder: a stopped sweep resumes where it was.
+"""
+import argparse
+import json
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "py"))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--tests", default="compression,brazilian")
+    ap.add_argument("--seeds", default="1,2,3")
+    ap.add_argument("--grade", default="C25")
+    ap.add_argument("--out", default="bench/tradeoff")
+    a = ap.parse_args()
+    from yade_concrete import boot
+
+    boot.boot()
+    from yade_concrete import output, tradeoff
+
+    pts = tradeoff.points(tuple(a.tests.split(",")), tuple(int(s) for s in a.seeds.split(",")))
+    recs = []
+    for k, (test, fields, seed) in enumerate(pts):
+        r = tradeoff.run_point(test, fields, seed, a.grade, os.path.join(a.out, "runs"))
+        recs.append(r)
+        print(f"[{k+1}/{len(pts)}] {test} {fields} seed {seed}: fc {r.get('fc_MPa')} ft {r.get('ft_MPa')} E {r.get('E_GPa')} "
+              f"{r['wall_s']:.1f} s", flush=True)
+    rows = tradeoff.table(recs)
+    output.write_json(os.path.join(a.out, "table.json"), rows)
+    lines = ["| test | axis | value | N | seeds | wall s | steps | measure: value (error vs reference %, seed spread %) |", "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["axis"] == "seed spread":
+            lines.append(f"| {r['test']} | seed spread of {r['value']} | | | | | | base {r['base_pct']:.2f} %, reference {r['reference_pct']:.2f} % |"
+                         if r["base_pct"] is not None and r["reference_pct"] is not None else f"| {r['test']} | seed spread | {r['value']} | | | | | n/a |")
+            continue
+        cells = []
+        for k in ("fc_MPa", "E_GPa", "ft_MPa"):
+            if k in r and r[k] is not None:
+                e, sp = r.get(f"err_{k}_pct"), r.get(f"spread_{k}_pct")
+                cells.append(f"{k} {r[k]:.3g} ({e:+.1f}{'' if sp is None else f', {sp:.1f}'})")
+        lines.append(f"| {r['test']} | {r['axis']} | {r['value']} | {r['n_particles']:.0f} | {r['seeds']} | {r['wall_s']:.1f} | {r['steps']:.0f} | {'; '.join(cells)} |")
+    output.write_atomic(os.path.join(a.out, "table.md"), "\n".join(lines) + "\n")
+    print("\n".join(lines))
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, axs = plt.subplots(1, 2, figsize=(11, 4.5))
+        for ax, test, k in ((axs[0], "compression", "fc_MPa"), (axs[1], "brazilian", "ft_MPa")):
+            for r in rows:
+                if r.get("test") == test and r.get(f"err_{k}_pct") is not None and r["axis"] != "seed spread":
+                    ax.scatter(r["wall_s"], abs(r[f"err_{k}_pct"]), label=f"{r['axis']}={r['value']}" if r["axis"] not in ("base", "reference") else r["axis"])
+                    ax.annotate(f"{r['axis']}={r['value']}" if r["axis"] not in ("base", "reference") else r["axis"], (r["wall_s"], abs(r[f"err_{k}_pct"])), fontsize=7)
+            ax.set_xscale("log")
+            ax.set_xlabel("wall time per run [s] (2 cores)")
+            ax.set_ylabel(f"|error of {k}| vs reference [%]")
+            ax.set_title(f"C25 {test}")
+        fig.tight_layout()
+        fig.savefig(os.path.join(a.out, "pareto.png"), dpi=110)
+    except ImportError:
+        pass
+
+
+if __name__ == "__main__":
+    main()

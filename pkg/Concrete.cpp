@@ -76,7 +76,8 @@ void Ip2_ConcreteMat_ConcreteMat_ConcretePhys::go(const shared_ptr<Material>& b1
 	phys->tangensOfFrictionAngle = math::tan(math::min(m1->frictionAngle, m2->frictionAngle));
 	phys->tensileLimit           = yade_concrete::bondLimit<Real>(m1->tensileStrength, m2->tensileStrength, R1, R2);
 	phys->cohesionLimit          = yade_concrete::bondLimit<Real>(m1->cohesion, m2->cohesion, R1, R2);
-	phys->bonded                 = cohesiveThresholdIter < 0 || scene->iter < cohesiveThresholdIter;
+	// a bond of zero strength (T = C = 0) is no bond: the contact is plain friction from the start, with no reference shift
+	phys->bonded = (cohesiveThresholdIter < 0 || scene->iter < cohesiveThresholdIter) && (phys->tensileLimit > 0 || phys->cohesionLimit > 0);
 	if (weibullModulus > 0) {
 		const Real f = yade_concrete::weibullFactor(yade_concrete::pairUniform(I->getId1(), I->getId2(), weibullSeed), double(weibullModulus));
 		phys->tensileLimit *= f;

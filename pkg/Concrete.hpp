@@ -77,7 +77,7 @@ public:
 		"$K_s$ the same with $\\nu_iE_i$ ($\\nu_cK_n$ for equal $\\nu_c$), "
 		"$F_{n,min}=\\min(T_a,T_b)\\min(R_a,R_b)^2$, $F_{s,max}=\\min(C_a,C_b)\\min(R_a,R_b)^2$, $\\tan\\mu$ of the smaller friction angle.\n\n"
 		"Only interactions created before iteration :yref:`cohesiveThresholdIter<Ip2_ConcreteMat_ConcreteMat_ConcretePhys.cohesiveThresholdIter>` "
-		"are bonded; contacts that form later are frictional and never bond. A bond's reference is the configuration where it is "
+		"are bonded (when $T$ or $C$ is not zero); contacts that form later are frictional and never bond. A bond's reference is the configuration where it is "
 		"made (:yref:`refPenetration<ConcretePhys.refPenetration>`), so a bond across a small gap or overlap starts at zero force. "
 		"To bond beyond touching, set :yref:`Bo1_Sphere_Aabb.aabbEnlargeFactor` and "
 		":yref:`Ig2_Sphere_Sphere_ScGeom.interactionDetectionFactor` > 1 for the first step, then back to 1.",

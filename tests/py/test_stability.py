@@ -145,7 +145,6 @@ def test_time_step_half_critical_stable_and_above_stops_cleanly(threads):
             assert all(math.isfinite(x) for x in tuple(i.phys.normalForce) + tuple(i.phys.shearForce))
 
 
-@pytest.mark.xfail(strict=True, reason="pending in pkg/: the Ip2 must make no bond when T = C = 0")
 @pytest.mark.parametrize("threads", THREADS)
 def test_zero_strength_is_cohesionless_friction(threads):
     """T = C = 0: the law gives the same forces as stock Cundall-Strack friction on the same motion."""

@@ -177,7 +177,11 @@ def _calibration(grade):
     with open(path) as f:
         d = json.load(f)
     mat = d.get("material", d)
-    return {k: float(mat[k]) for k in CPP_NAME if k in mat and k not in COMMON}
+    return {
+        "material": {k: float(mat[k]) for k in CPP_NAME if k in mat and k not in COMMON},
+        "model": dict(d.get("model", {})),  # law options of the calibrated model (our law only)
+        "n": d.get("resolution", {}).get("n"),  # the resolution it was calibrated at: the default n of the grade
+    }
 
 
 def resolve(**kw):
@@ -205,8 +209,15 @@ def resolve(**kw):
     mat = dict(COMMON)
     mat.update(PROVISIONAL[p.grade])
     if cal:
-        mat.update(cal)
+        mat.update(cal["material"])
         p.calibrated = True
+        if p.law == "concrete":
+            defaults = {f.name: f.default for f in dataclasses.fields(Params)}
+            for k, v in cal["model"].items():
+                if k not in base or base[k] == defaults.get(k):
+                    setattr(p, k, v)
+        if cal["n"] and p.n is None and p.diameter is None and "n" not in base:
+            p.n = int(cal["n"])
     for k, v in mat.items():
         if getattr(p, k) is None:
             setattr(p, k, v)

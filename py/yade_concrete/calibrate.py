@@ -1,0 +1,169 @@
+"""Calibration of the micro-parameters to the lab table, by the model's scaling rather than brute force.
+
+Fixed by the paper: R, nu_c (poisson), mu (friction angle), density. Free: Ec (young), T (tensile_strength),
+C (cohesion, held at a fixed ratio C/T) and one shape parameter of the model that sets the strength ratio
+(e.g. confinement_factor). The model is elastic-brittle-frictional, so at fixed shape and C/T:
+  - the macroscopic modulus is proportional to Ec (E = e(shape) Ec);
+  - both strengths are proportional to T (fc' = a(shape) T, ft = b(shape) T), and fc'/ft = a/b depends on the
+    shape alone.
+Hence: (1) the shape parameter is solved for the grade's fc'/ft with scipy.optimize.brentq on runs at a
+reference (Ec0, T0) that all grades share; (2) T and Ec follow by one scaling each; (3) the final set is run over
+the seeds and its errors reported. Every run's result is kept as a JSON file under calibration/runs/ (keyed by
+all its parameters), so an interrupted calibration resumes without redoing runs.
+"""
+import dataclasses
+import hashlib
+import json
+import os
+import statistics
+import time
+
+from . import output, params as P
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+CAL_DIR = os.path.join(os.path.dirname(os.path.dirname(HERE)), "calibration")
+
+
+def targets(grade, path=None):
+    with open(path or os.path.join(CAL_DIR, "targets.json")) as f:
+        d = json.load(f)
+    if grade not in d["grades"]:
+        raise P.ParamError(f"unknown grade {grade!r}; the targets have {sorted(d['grades'])}")
+    g = dict(d["grades"][grade])
+    g.setdefault("E_GPa", 4.7 * g["fc_MPa"] ** 0.5)  # ACI 318: 4700 sqrt(fc') MPa
+    return g
+
+
+def run_key(fields):
+    s = json.dumps(fields, sort_keys=True)
+    return hashlib.sha1(s.encode()).hexdigest()[:16]
+
+
+def run_one(fields, runs_dir):
+    """One test with these Params fields (its result cached in runs_dir); returns the summary's measures."""
+    os.makedirs(runs_dir, exist_ok=True)
+    path = os.path.join(runs_dir, run_key(fields) + ".json")
+    if os.path.isfile(path):
+        with open(path) as f:
+            return json.load(f)["result"]
+    from . import scene
+
+    t0 = time.time()
+    t = scene.build(plots=False, progress=False, verbose=False, **fields)
+    s = scene.run(t)
+    res = {k: s.get(k) for k in ("fc_MPa", "ft_MPa", "E_GPa", "eps_peak", "steps", "wall_s", "n_particles", "stop_reason",
+                                 "bonds_broken_tension", "bonds_broken_shear", "coordination", "porosity")}
+    res["wall_total_s"] = time.time() - t0
+    output.write_json(path, {"fields": fields, "result": res})
+    return res
+
+
+@dataclasses.dataclass
+class Setup:
+    """What a calibration holds fixed: resolution, seeds, model options, C/T, and the reference scale."""
+    n: int = 800
+    seeds: tuple = (1, 2, 3)
+    model: dict = dataclasses.field(default_factory=dict)  # law options (Params fields), e.g. confinement_signed
+    shape: str = None  # the Params field solved for fc'/ft (None: the model has no free shape)
+    bracket: tuple = None  # (lo, hi) of the shape parameter
+    cohesion_over_tensile: float = 1.0
+    young0: float = 30e9
+    tensile0: float = 10e6
+    runs_dir: str = os.path.join(CAL_DIR, "runs")
+
+    def fields(self, test, seed, young, tensile, shape_value=None):
+        f = dict(test=test, grade="C25", n=self.n, seed=seed, young=young, tensile_strength=tensile,
+                 cohesion=self.cohesion_over_tensile * tensile, **self.model)
+        if self.shape:
+            f[self.shape] = shape_value
+        return f
+
+
+def measure(setup, young, tensile, shape_value=None, seeds=None):
+    """Mean (and per-seed) fc', ft, E of both tests at this material."""
+    out = {"fc": [], "ft": [], "E": [], "wall": 0.0, "runs": 0}
+    for s in seeds or setup.seeds:
+        c = run_one(setup.fields("compression", s, young, tensile, shape_value), setup.runs_dir)
+        b = run_one(setup.fields("brazilian", s, young, tensile, shape_value), setup.runs_dir)
+        out["fc"].append(c["fc_MPa"])
+        out["E"].append(c["E_GPa"])
+        out["ft"].append(b["ft_MPa"])
+        out["wall"] += c["wall_s"] + b["wall_s"]
+        out["runs"] += 2
+    for k in ("fc", "ft", "E"):
+        v = out[k]
+        out[k + "_mean"] = statistics.mean(v)
+        out[k + "_spread_pct"] = 100 * statistics.stdev(v) / statistics.mean(v) if len(v) > 1 else None
+    out["ratio_mean"] = out["fc_mean"] / out["ft_mean"]
+    return out
+
+
+def solve_shape(setup, ratio_target):
+    """The shape value whose fc'/ft (seed 1, reference scale) is the target: scipy.optimize.brentq."""
+    from scipy.optimize import brentq
+
+    seed = (setup.seeds[0],)
+
+    def f(x):
+        return measure(setup, setup.young0, setup.tensile0, x, seed)["ratio_mean"] - ratio_target
+
+    lo, hi = setup.bracket
+    flo, fhi = f(lo), f(hi)
+    if flo * fhi > 0:
+        raise RuntimeError(f"fc'/ft over {setup.shape} in [{lo}, {hi}] is {flo + ratio_target:.2f} .. {fhi + ratio_target:.2f}: "
+                           f"the target {ratio_target:.2f} is not bracketed")
+    return brentq(f, lo, hi, xtol=1e-3 * (hi - lo), rtol=1e-4, maxiter=20)
+
+
+def calibrate(grade, setup, E_target=None):
+    """Calibrated parameters of one grade, its achieved values over the seeds and their errors."""
+    t0 = time.time()
+    tg = targets(grade)
+    E_t = E_target or tg["E_GPa"]
+    ratio_t = tg["fc_MPa"] / tg["ft_MPa"]
+    shape = solve_shape(setup, ratio_t) if setup.shape else None
+    ref = measure(setup, setup.young0, setup.tensile0, shape, (setup.seeds[0],))
+    young = setup.young0 * E_t / ref["E_mean"]  # E proportional to Ec
+    # strengths proportional to T: least squares over both targets (relative errors), seed 1
+    a, b = ref["fc_mean"] / setup.tensile0, ref["ft_mean"] / setup.tensile0
+    # minimise (aT/fc - 1)^2 + (bT/ft - 1)^2  ->  T = (a/fc + b/ft) / (a^2/fc^2 + b^2/ft^2)
+    tensile = (a / tg["fc_MPa"] + b / tg["ft_MPa"]) / (a**2 / tg["fc_MPa"] ** 2 + b**2 / tg["ft_MPa"] ** 2)
+    fin = measure(setup, young, tensile, shape)
+    err = {k: 100 * (fin[k + "_mean"] - tg[t]) / tg[t] for k, t in (("fc", "fc_MPa"), ("ft", "ft_MPa"), ("E", "E_GPa"))}
+    material = dict(young=young, tensile_strength=tensile, cohesion=setup.cohesion_over_tensile * tensile,
+                    poisson=P.COMMON["poisson"], friction_angle=P.COMMON["friction_angle"], density=P.COMMON["density"])
+    model = dict(setup.model)
+    if setup.shape:
+        model[setup.shape] = shape
+    return {
+        "grade": grade,
+        "target": {"fc_MPa": tg["fc_MPa"], "ft_MPa": tg["ft_MPa"], "E_GPa": E_t, "fc_over_ft": ratio_t},
+        "material": material,
+        "model": model,
+        "resolution": {"n": setup.n, "radius_m": 2e-3, "seeds": list(setup.seeds)},
+        "achieved": {k: fin[k + "_mean"] for k in ("fc", "ft", "E")} | {"fc_over_ft": fin["ratio_mean"]},
+        "per_seed": {k: fin[k] for k in ("fc", "ft", "E")},
+        "seed_spread_pct": {k: fin[k + "_spread_pct"] for k in ("fc", "ft", "E")},
+        "error_pct": err,
+        "runs": fin["runs"],
+        "wall_s": time.time() - t0,
+        "method": "shape by brentq on fc'/ft (seed 1), Ec and T by scaling, final set over the seeds",
+    }
+
+
+def write_grade(result, path=None):
+    output.write_json(path or os.path.join(CAL_DIR, f"{result['grade']}.json"), result)
+
+
+def table_md(results, command):
+    """The table of calibration/README.md: target, achieved (mean over seeds), error, seed spread per grade."""
+    lines = [f"`{command}`", "",
+             "| grade | fc' target | fc' achieved | err % | spread % | ft target | ft achieved | err % | spread % | E target | E achieved | err % | spread % | model | runs | wall s |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in results:
+        t, a, e, s = r["target"], r["achieved"], r["error_pct"], r["seed_spread_pct"]
+        f = lambda x: "-" if x is None else f"{x:.1f}"  # noqa: E731
+        lines.append(f"| {r['grade']} | {t['fc_MPa']:.2f} | {a['fc']:.2f} | {e['fc']:+.1f} | {f(s['fc'])} | {t['ft_MPa']:.2f} | {a['ft']:.3f} | "
+                     f"{e['ft']:+.1f} | {f(s['ft'])} | {t['E_GPa']:.1f} | {a['E']:.1f} | {e['E']:+.1f} | {f(s['E'])} | "
+                     f"{json.dumps(r['model'])} | {r['runs']} | {r['wall_s']:.0f} |")
+    return "\n".join(lines) + "\n"

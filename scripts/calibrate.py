@@ -1,0 +1,61 @@
+"""Calibrate the grades to the lab table (issue 6): shape parameter for fc'/ft by brentq, Ec and T by scaling,
+the final set over seeds; writes calibration/<grade>.json (which --grade then loads) and calibration/README.md.
+
+    /usr/bin/python3 scripts/calibrate.py --grades C20,C25,C30 --n 800 --seeds 1,2,3 \\
+        --model '{"confinement_signed": true}' --shape confinement_factor --bracket 0.5,1.2
+
+Runs are kept in calibration/runs/ (one JSON per run, keyed by its parameters): a stopped calibration resumes.
+"""
+import argparse
+import json
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "py"))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--grades", default="C20,C25,C30")
+    ap.add_argument("--n", type=int, default=800)
+    ap.add_argument("--seeds", default="1,2,3")
+    ap.add_argument("--model", default="{}", help="law options held fixed, as JSON of Params fields")
+    ap.add_argument("--shape", default=None, help="the Params field solved for fc'/ft")
+    ap.add_argument("--bracket", default=None, help="lo,hi of the shape parameter")
+    ap.add_argument("--cohesion-over-tensile", type=float, default=1.0)
+    ap.add_argument("--young0", type=float, default=30e9)
+    ap.add_argument("--tensile0", type=float, default=10e6)
+    ap.add_argument("--E-target-GPa", type=float, default=None, help="override ACI 318's 4700 sqrt(fc') MPa (all grades)")
+    a = ap.parse_args()
+    from yade_concrete import boot
+
+    boot.boot()
+    from yade_concrete import calibrate as C, output, params as P
+
+    try:
+        model = json.loads(a.model)
+        if not isinstance(model, dict):
+            raise ValueError
+    except ValueError:
+        sys.exit(f"calibrate.py: error: --model must be a JSON object of Params fields, got {a.model!r}")
+    if (a.shape is None) != (a.bracket is None):
+        sys.exit("calibrate.py: error: --shape and --bracket go together")
+    setup = C.Setup(n=a.n, seeds=tuple(int(s) for s in a.seeds.split(",")), model=model, shape=a.shape,
+                    bracket=tuple(float(x) for x in a.bracket.split(",")) if a.bracket else None,
+                    cohesion_over_tensile=a.cohesion_over_tensile, young0=a.young0, tensile0=a.tensile0)
+    try:
+        P.resolve(test="compression", n=setup.n, **model)  # the model's fields exist and are valid
+    except P.ParamError as e:
+        sys.exit(f"calibrate.py: error: {e}")
+    results = []
+    for g in a.grades.split(","):
+        r = C.calibrate(g, setup, a.E_target_GPa)
+        C.write_grade(r)
+        results.append(r)
+        print(f"{g}: fc' {r['achieved']['fc']:.2f} ({r['error_pct']['fc']:+.1f} %), ft {r['achieved']['ft']:.3f} "
+              f"({r['error_pct']['ft']:+.1f} %), E {r['achieved']['E']:.1f} GPa ({r['error_pct']['E']:+.1f} %)", flush=True)
+    output.write_atomic(os.path.join(C.CAL_DIR, "table.md"), C.table_md(results, " ".join(sys.argv)))
+
+
+if __name__ == "__main__":
+    main()

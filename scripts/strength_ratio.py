@@ -12,8 +12,11 @@ from yade_concrete import ratio  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--n", type=int, nargs="*", default=None, help="only the plan rows of these N")
+ap.add_argument("--bench", action="store_true", help="measure the cost per step of the options (results/strength_ratio/bench.json)")
 ap.add_argument("--table-only", action="store_true", help="write the document from the kept runs, run nothing")
 a = ap.parse_args()
-if not a.table_only:
+if a.bench:
+    ratio.bench()
+elif not a.table_only:
     ratio.study(only_n=a.n)
 print(ratio.write_doc())

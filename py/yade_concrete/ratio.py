@@ -196,6 +196,13 @@ def _opts_text(o):
     return ", ".join(f"{k}={v}" for k, v in o.items()) or "(none: the paper's law)"
 
 
+def _drop(r):
+    """Lowest stress after the peak / peak (from the kept, thinned curve): 1 = no drop."""
+    st = np.asarray(r["curve"]["stress"], float)
+    k = int(np.argmax(st))
+    return float(st[k:].min() / st[k]) if st[k] > 0 else math.nan
+
+
 def table_rows(runs):
     """One row per (candidate, N, platen friction) with both tests: means and seed spreads (coefficient of
     variation); the ratio per seed is fc'(seed)/ft(seed)."""
@@ -217,20 +224,20 @@ def table_rows(runs):
                          Z=_ms([C[s]["coordination"] for s in seeds]),
                          steps=(_ms([C[s]["steps"] for s in seeds])[0], _ms([B[s]["steps"] for s in seeds])[0]),
                          wall=(_ms([C[s]["wall_s"] for s in seeds])[0], _ms([B[s]["wall_s"] for s in seeds])[0]),
-                         failed=ok, stops=sorted({C[s]["stop_reason"] for s in seeds} | {B[s]["stop_reason"] for s in seeds}),
+                         failed=ok, failed_c=all(C[s]["failed"] for s in seeds), failed_b=all(B[s]["failed"] for s in seeds), drop=(_ms([_drop(C[s]) for s in seeds])[0], _ms([_drop(B[s]) for s in seeds])[0]), stops=sorted({C[s]["stop_reason"] for s in seeds} | {B[s]["stop_reason"] for s in seeds}),
                          ev_c=[C[s]["events"] for s in seeds], ev_b=[B[s]["events"] for s in seeds]))
     return rows
 
 
 def markdown_table(rows):
     head = ("| candidate | options | N | seeds | platen friction [deg] / E [GPa] / median kn platen : bond | fc' [MPa] | ft [MPa] | fc'/ft | "
-            "E [GPa] | bonds/sphere | steps C / B | wall [s] C / B | post-peak drop in both |\n|" + "---|" * 14)
+            "E [GPa] | bonds/sphere | steps C / B | wall [s] C / B | lowest post-peak stress / peak C / B | post-peak drop in both |\n|" + "---|" * 15)
     out = [head]
     for r in rows:
         kn = f"{r['platen_kn'] / r['bond_kn']:.2f}" if np.isfinite(r["platen_kn"]) else "-"
         out.append(f"| {r['candidate']} | {_opts_text(r['options'])} | {r['n']} | {len(r['seeds'])} | {r['platen_friction']:g}{'' if r['platen_friction_b'] == r['platen_friction'] else ' (B: %g)' % r['platen_friction_b']} / {r['platen_young'] / 1e9:g} / {kn} | "
-                   f"{_fmt(*r['fc'], 1)}{'' if r['failed'] else ' (no failure: not a strength)'} | {_fmt(*r['ft'], 2)} | {_fmt(*r['ratio'], 1)} | {_fmt(*r['E'], 1)} | {r['Z'][0]:.1f} | "
-                   f"{r['steps'][0]:.0f} / {r['steps'][1]:.0f} | {r['wall'][0]:.0f} / {r['wall'][1]:.0f} | "
+                   f"{_fmt(*r['fc'], 1)}{'' if r['failed_c'] else ' (no failure: not a strength)'} | {_fmt(*r['ft'], 2)}{'' if r['failed_b'] else ' (no failure)'} | {_fmt(*r['ratio'], 1)} | {_fmt(*r['E'], 1)} | {r['Z'][0]:.1f} | "
+                   f"{r['steps'][0]:.0f} / {r['steps'][1]:.0f} | {r['wall'][0]:.0f} / {r['wall'][1]:.0f} | {r['drop'][0]:.2f} / {r['drop'][1]:.2f} | "
                    f"{'yes' if r['failed'] else 'NO: ' + '; '.join(s for s in r['stops'] if not s.startswith('stress fell'))} |")
     return "\n".join(out)
 
@@ -296,22 +303,25 @@ def platen_table(rows, n=800):
         if not (a and b):
             continue
         fa, fb = a["fc"][0], b["fc"][0]
-        na = "" if a["failed"] else " (no failure)"
-        nb = "" if b["failed"] else " (no failure)"
+        na = "" if a["failed_c"] else " (no failure)"
+        nb = "" if b["failed_c"] else " (no failure)"
         out.append(f"| {cand} | {fa:.1f}{na} | {fb:.1f}{nb} | {100 * (fb / fa - 1):+.0f}% | {a['ratio'][0]:.1f} | {b['ratio'][0]:.1f} |")
     return "\n".join(out)
 
 
 def cost_table(rows, base="plain"):
     """Cost per step (wall / steps) and per test relative to the plain law, same N and platens."""
-    out = ["| candidate | N | platen friction | wall per step C / B [ms] | steps C / B | cost per test vs plain C / B |", "|---|---|---|---|---|---|"]
+    out = ["| candidate | N | platen friction | wall per step C / B [ms] | per step vs plain C / B | steps C / B | cost per test vs plain C / B |",
+           "|---|---|---|---|---|---|---|"]
     for r in rows:
         p = _row(rows, base, r["n"], r["platen_friction"])
         if not p or r["candidate"] == base:
             continue
         ps = [r["wall"][k] / r["steps"][k] * 1e3 for k in (0, 1)]
         rel = [r["wall"][k] / p["wall"][k] for k in (0, 1)]
-        out.append(f"| {r['candidate']} | {r['n']} | {r['platen_friction']:g} | {ps[0]:.2f} / {ps[1]:.2f} | {r['steps'][0]:.0f} / {r['steps'][1]:.0f} | "
+        pp = [ps[k] / (p["wall"][k] / p["steps"][k] * 1e3) for k in (0, 1)]
+        out.append(f"| {r['candidate']} | {r['n']} | {r['platen_friction']:g} | {ps[0]:.2f} / {ps[1]:.2f} | {pp[0]:.2f}x / {pp[1]:.2f}x | "
+                   f"{r['steps'][0]:.0f} / {r['steps'][1]:.0f} | "
                    f"{rel[0]:.2f}x / {rel[1]:.2f}x |")
     return "\n".join(out)
 
@@ -367,6 +377,10 @@ gives a mean of 0.5 and 50 % below 0.5), position.
 """, events_table(rows, {"plain", "weibull1", "roll1.0", "conf1.0-signed", best}), """
 
 ## Cost
+""", bench_table(results), """
+
+From the study runs themselves (wall times on the shared machine, noisy: read the bench above for the
+per-step cost):
 """, cost_table(rows), "\n"]
     txt.append(conclusions(rows, best))
     os.makedirs(os.path.dirname(path), exist_ok=True)
@@ -376,20 +390,141 @@ gives a mean of 0.5 and 50 % below 0.5), position.
 
 
 def conclusions(rows, best):
-    """The findings, with every figure read from the rows above."""
-    g = lambda c, n, pf: _row(rows, c, n, pf)  # noqa: E731
-    s = ["\n## What the measurements say\n"]
-    p8, p8f = g("plain", 800, 30.0), g("plain", 800, 0.0)
-    if p8:
-        s.append(f"- **The paper's law alone** (plain, N 800, frictional platens): fc' {p8['fc'][0]:.1f} MPa, ft {p8['ft'][0]:.2f} MPa, "
-                 f"fc'/ft {p8['ratio'][0]:.1f}" + (f"; frictionless compression {p8f['fc'][0]:.1f} MPa, fc'/ft {p8f['ratio'][0]:.1f}" if p8f else "") + ".\n")
-    p2 = g("plain", 2000, 30.0)
-    if p2:
-        s.append(f"  At N 2000 ({len(p2['seeds'])} seeds): fc'/ft {_fmt(*p2['ratio'], 1)}.\n")
-    b8, b8f, b2, b2f = g(best, 800, 30.0), g(best, 800, 0.0), g(best, 2000, 30.0), g(best, 2000, 0.0)
-    if b8:
-        s.append(f"- **Best against frictional platens: {best}** (beta 1.0 on the signed mean stress + Weibull m = 1): N 800 fc'/ft "
-                 f"{b8['ratio'][0]:.1f}" + (f", N 2000 {_fmt(*b2['ratio'], 1)} (fc' {_fmt(*b2['fc'], 1)}, ft {_fmt(*b2['ft'], 2)}, E {_fmt(*b2['E'], 1)} GPa)" if b2 else "")
-                 + ". Against frictionless platens it falls to " + (f"{b8f['ratio'][0]:.1f} (N 800)" if b8f else "-")
-                 + (f", {_fmt(*b2f['ratio'], 1)} (N 2000)" if b2f else "") + ": most of its compressive strength is platen confinement.\n")
+    """The findings, with every figure read from the rows above (a missing run prints '?')."""
+    def v(c, n, pf, key, k=0, nd=1, pct=False):
+        r = _row(rows, c, n, pf)
+        if r is None:
+            return "?"
+        x = r[key][k] if isinstance(r[key], tuple) else r[key]
+        return f"{x:.{nd}f}"
+
+    def ch(c, key, n=800, pf=30.0, base="plain"):
+        a, b = _row(rows, c, n, pf), _row(rows, base, n, pf)
+        return "?" if not (a and b) else f"{100 * (a[key][0] / b[key][0] - 1):+.0f}%"
+
+    def ev(c, test, key, n=800, pf=30.0, scale=100, nd=0):
+        r = _row(rows, c, n, pf)
+        if r is None:
+            return "?"
+        e = [x.get("pre_peak", {}) for x in (r["ev_c"] if test == "c" else r["ev_b"])]
+        e = [x[key] for x in e if key in x]
+        return "?" if not e else f"{scale * float(np.mean(e)):.{nd}f}"
+
+    b2, b2f = _row(rows, best, 2000, 30.0), _row(rows, best, 2000, 0.0)
+    p2 = _row(rows, "plain", 2000, 30.0)
+    s = [f"""
+## What the measurements say
+
+**The paper's law alone** (plain) gives fc'/ft = {v('plain', 800, 30.0, 'ratio')} at N 800 and
+{v('plain', 2000, 30.0, 'ratio')} at N 2000 against frictional platens ({v('plain', 800, 0.0, 'ratio')} and
+{v('plain', 2000, 0.0, 'ratio')} against frictionless ones): a quarter to a third of the lab's 24.2.
+
+**How the two tests fail (break events of the plain law).** Compression: before the peak
+{ev('plain', 'c', 'frac_of_bonds', nd=0)} % of all bonds break, {ev('plain', 'c', 'frac_tension')} % of them in
+tension, nearly all perpendicular to the load (mean abs cos to the load axis {ev('plain', 'c', 'mean_cos_load', scale=1, nd=2)}; an
+isotropic set gives 0.5), spread over the whole specimen (mean r/R {ev('plain', 'c', 'mean_r_over_R', scale=1, nd=2)}, uniform 0.67):
+axial micro-cracking, the columns between the cracks then buckle and slide. The compressive load reaches the
+lateral bonds as tension by wedging of the spheres, and the peak is the percolation of that distributed
+damage. Splitting: only {ev('plain', 'b', 'frac_of_bonds', nd=1)} % of the bonds break before the peak,
+{ev('plain', 'b', 'frac_tension')} % in tension, perpendicular to the load, {ev('plain', 'b', 'frac_central_third')} % of
+them in the central band: one crack on the loaded plane, a weakest-link failure. The ratio is therefore set by
+how much lateral tension the packing makes out of axial compression (the plain packing: 1 / {v('plain', 800, 30.0, 'ratio')}
+relative to the splitting test), and a mechanism raises it only if it treats "lateral tension under axial
+compression" differently from "tension across the splitting plane".
+
+**Each mechanism, how far it gets and why it stops** (N 800, seed 1, frictional platens unless stated; the
+frictionless column of the platen table is the guard against false strength):
+- *Bond range 1.2* (fewer bonds per sphere): fc'/ft {v('range1.2', 800, 30.0, 'ratio')}; fewer bonds make the
+  wedging worse. MEASURED.md: ranges 1.2-2.5 stay at 3.2-5.4 for CohFrictMat.
+- *Weibull strength scatter* (m 2, 1): fc' {ch('weibull2', 'fc')}, {ch('weibull1', 'fc')}; ft {ch('weibull2', 'ft')},
+  {ch('weibull1', 'ft')}; fc'/ft {v('weibull2', 800, 30.0, 'ratio')}, {v('weibull1', 800, 30.0, 'ratio')} (frictionless:
+  {v('weibull1', 800, 0.0, 'ratio')} against plain {v('plain', 800, 0.0, 'ratio')}). The splitting crack is weakest-link and
+  finds the weak bonds; the distributed compressive damage averages over them. It stops because m = 1 is
+  already an extreme scatter (coefficient of variation 100 %) and E falls ({v('weibull1', 800, 30.0, 'E')} GPa against
+  {v('plain', 800, 30.0, 'E')}).
+- *Rolling resistance* (eta 0.3, 1.0, alpha 1): fc' {ch('roll0.3', 'fc')}, {ch('roll1.0', 'fc')}; ft {ch('roll0.3', 'ft')},
+  {ch('roll1.0', 'ft')}; fc'/ft {v('roll0.3', 800, 30.0, 'ratio')}, {v('roll1.0', 800, 30.0, 'ratio')}. It is the most
+  platen-independent gain (frictionless fc'/ft {v('roll1.0', 800, 0.0, 'ratio')}), but small: the columns resist rolling,
+  yet the bonds still fail laterally in tension first (pre-peak breaks {ev('roll1.0', 'c', 'frac_tension')} % tension),
+  and the compressed contacts on the loaded diameter of the disc resist rolling too, so ft rises with fc'.
+- *Confinement on the compressive-only mean stress* (beta 0.5): fc'/ft {v('conf0.5', 800, 30.0, 'ratio')}, ft
+  {ch('conf0.5', 'ft')}: on the loaded diameter of the disc the vertical compression (three times the
+  splitting stress) raises the limits of exactly the bonds that split.
+- *Confinement on the signed mean stress* (tensile forces count): the splitting plane's mean stress is much
+  smaller (horizontal tension offsets vertical compression), so ft grows less: beta 1.0 gives fc'/ft
+  {v('conf1.0-signed', 800, 30.0, 'ratio')} (ft {ch('conf1.0-signed', 'ft')}, fc' {ch('conf1.0-signed', 'fc')}). It stops by
+  running away: the gain grows with the local mean stress, which grows with the load; in the end zones confined
+  by frictional platens the stress is triaxial and at beta 1.2 the specimen never fails (strain limit, no
+  drop: not a strength), as the unsigned version at beta 1.0 (coordinator's runs). A cap (cap 3-4 x the limit)
+  stops the runaway but then ft gains as much as fc' near the cap: {v('conf2.0-signed-cap3', 800, 30.0, 'ratio')},
+  {v('conf1.5-signed-cap4', 800, 30.0, 'ratio')}.
+- *Signed confinement + Weibull m 1* ({best}): fc'/ft {v(best, 800, 30.0, 'ratio')} at N 800,
+  {_fmt(*b2['ratio'], 1) if b2 else '?'} at N 2000 ({len(b2['seeds']) if b2 else '?'} seeds; fc' {_fmt(*b2['fc'], 1) if b2 else '?'} MPa,
+  ft {_fmt(*b2['ft'], 2) if b2 else '?'} MPa, E {_fmt(*b2['E'], 1) if b2 else '?'} GPa), post-peak drop in both tests:
+  the two effects add, scatter lowering ft, confinement raising fc'.
+
+**The guard fails.** Against frictionless platens the same model gives fc' {v(best, 800, 0.0, 'fc')} MPa
+(N 800; {_fmt(*b2f['fc'], 1) if b2f else '?'} at N 2000) instead of {v(best, 800, 30.0, 'fc')}, fc'/ft {v(best, 800, 0.0, 'ratio')}
+({_fmt(*b2f['ratio'], 1) if b2f else '?'} at N 2000), while the plain law keeps {v('plain', 800, 0.0, 'fc')} of its
+{v('plain', 800, 30.0, 'fc')} MPa against frictionless platens. Every
+confinement variant loses most of its gain there (platen table): the extra compressive strength is platen
+confinement amplified by the pressure-dependent bonds, not a material strength. With frictionless platens
+the confinement gain is ~beta sigma_m / T with sigma_m ~ fc'/3 in the whole specimen and ~(2/3) ft on the
+splitting plane, which cannot exceed fc'/(2 ft) of the plain law before the same runaway.
+
+**Verdict on issue 10's goal.** fc'/ft >= 20 with E 20-35 GPa and a post-peak drop in both tests is reached
+only against frictional (30 deg) platens, by {best}; it does not hold against frictionless platens (spread far
+beyond any stated tolerance), so by the issue's guard it is not reached. The best platen-robust gain measured
+is from rolling resistance and strength scatter (frictionless fc'/ft {v('roll1.0', 800, 0.0, 'ratio')},
+{v('weibull1', 800, 0.0, 'ratio')} against {v('plain', 800, 0.0, 'ratio')}). For the calibration (issue 6): the lab's platens
+are unlubricated steel, i.e. frictional; {best} against frictional platens is the only model measured here
+that can match fc' and ft of one grade at once, and the README must say that its fc' relies on platen
+friction. All options keep fc' and ft linear in T (the gains are proportional to forces), so the scaling
+method of the calibration stays valid.
+
+**Cost.** Per step the options add the ConcreteConfinement pass (one loop over the interactions); the table
+above gives wall per step and per test. A test of {best} takes more steps than the plain law at the same
+material because its fc' is higher at the same E: the strain to the peak is fc'/E. At equal fc' and E (after
+calibration, T scaled down) the step count is the plain law's, and the cost per test is the per-step ratio.
+Wall times are from a machine shared with other jobs.
+"""]
     return "".join(s)
+
+
+BENCH = ["plain", "weibull1", "roll1.0", "conf1.0-signed", "conf1.0-signed-weibull1"]
+
+
+def bench(cands=BENCH, n=2000, steps=3000, reps=2, results=RESULTS):
+    """Cost per step of each option, the same bonded compression specimen, platens moving: one fresh process
+    per (candidate, repetition), alternating; 500 steps of warm-up then `steps` timed. Writes bench.json in
+    the results folder: median wall per step per candidate."""
+    out = {c: [] for c in cands}
+    code = ("import sys, json, time; sys.path.insert(0, %r); from yade_concrete import boot; boot.boot(); "
+            "from yade_concrete import params as P, scene; from yade import O; "
+            "p = P.resolve(test='compression', n=%d, plots=False, progress=False, grade='C25', **json.loads(sys.argv[1])); "
+            "t = scene.LabTest(p, out=None, verbose=False); O.run(500, True); t0 = time.time(); O.run(%d, True); "
+            "print(json.dumps(dict(s=(time.time() - t0) / %d, threads=O.numThreads)))" % (os.path.join(REPO, "py"), n, steps, steps))
+    for _ in range(reps):
+        for c in cands:
+            r = subprocess.run(["/usr/bin/python3", "-c", code, json.dumps(CANDIDATES[c])], capture_output=True, text=True)
+            out[c].append(json.loads(r.stdout.strip().splitlines()[-1])["s"])
+            print(f"[bench] {c}: {out[c][-1] * 1e3:.3f} ms/step", flush=True)
+    res = dict(n=n, steps=steps, reps=reps, ms_per_step={c: float(np.median(v)) * 1e3 for c, v in out.items()}, all=out)
+    os.makedirs(results, exist_ok=True)
+    with open(os.path.join(results, "bench.json"), "w") as f:
+        json.dump(res, f, indent=1)
+    return res
+
+
+def bench_table(results=RESULTS):
+    path = os.path.join(results, "bench.json")
+    if not os.path.isfile(path):
+        return "(no bench yet: `/usr/bin/python3 scripts/strength_ratio.py --bench`)"
+    with open(path) as f:
+        b = json.load(f)
+    base = b["ms_per_step"].get("plain")
+    out = [f"Measured by `{CMD} --bench` (compression, N {b['n']}, {b['steps']} steps after 500, median of {b['reps']} fresh processes "
+           "per option, alternating):\n", "| candidate | ms per step | vs plain |", "|---|---|---|"]
+    for c, v in b["ms_per_step"].items():
+        out.append(f"| {c} | {v:.3f} | {v / base:.2f}x |")
+    return "\n".join(out)

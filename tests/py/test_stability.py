@@ -61,6 +61,14 @@ def block(m, side=7, R=1e-3, threads=1, **kw):
     engines(threads, **kw)
 
 
+def strained_block(threads, speed, **kw):
+    """A bonded block of 27 spheres with a linear velocity field along z (top at `speed`)."""
+    block(mat(), side=7, threads=threads, **kw)
+    bond_step()
+    for b in O.bodies:
+        b.state.vel = (0, 0, speed * b.state.pos[2] / 7e-3)
+
+
 def critical_dt(R=1e-3, E=30e9, rho=2340):
     return math.sqrt(4 / 3 * math.pi * R**3 * rho / (E * R))  # sqrt(m / kn) of one contact
 
@@ -106,10 +114,7 @@ def test_undamped_bonded_oscillation_conserves_energy(threads):
 @pytest.mark.parametrize("threads", THREADS)
 def test_damping_close_to_one_still_converges(threads):
     """alpha = 0.95: the oscillation dies out, no instability."""
-    block(mat(), side=7, threads=threads, damping=0.95)
-    bond_step()
-    for b in O.bodies:
-        b.state.vel = (0, 0, 1e-3 * b.state.pos[2] / 7e-3)
+    strained_block(threads, 1e-3, damping=0.95)
     O.dt = 0.5 * critical_dt()
     e_start = kinetic()
     O.run(3000, True)
@@ -123,18 +128,12 @@ def test_time_step_half_critical_stable_and_above_stops_cleanly(threads):
     explodes, yet no NaN appears anywhere: stretched past their limits the bonds break, and a non-finite force would
     stop the run with numericError. (The scenes refuse a step above the critical one before running:
     dt_safety > 1 is a ParamError, tested in test_scenes.)"""
-    block(mat(), side=7, threads=threads)
-    bond_step()
-    for b in O.bodies:
-        b.state.vel = (0, 0, 1e-2 * b.state.pos[2] / 7e-3)
+    strained_block(threads, 1e-2)
     O.dt = 0.5 * critical_dt()
     O.run(2000, True)
     assert finite_state() and law().numericError == ""
     O.reset()
-    block(mat(), side=7, threads=threads)
-    bond_step()
-    for b in O.bodies:
-        b.state.vel = (0, 0, 1e-2 * b.state.pos[2] / 7e-3)
+    strained_block(threads, 1e-2)
     O.dt = 5 * critical_dt()
     e0 = kinetic()
     O.run(3000, True)

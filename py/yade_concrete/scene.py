@@ -160,13 +160,8 @@ class LabTest:
 
         if out is not None:
             self.out = output.RunFolder(out, self)
-        if p.vtk:
-            if self.out is None:
-                raise P.ParamError("vtk (--vtk) needs an output folder (--out)")
-            os.makedirs(os.path.join(self.out.path, "vtk"), exist_ok=True)
-            rec = ["spheres", "velocity", "intr"] + (["cpm"] if p.law == "cpm" else [])
-            O.engines = O.engines + [w.VTKRecorder(iterPeriod=p.vtk, fileName=os.path.join(self.out.path, "vtk", "snap-"), recorders=rec,
-                                                   label="vtk")]
+        if p.vtk and self.out is None:
+            raise P.ParamError("vtk (--vtk) needs an output folder (--out)")
         try:
             from yade import plot
 
@@ -176,6 +171,11 @@ class LabTest:
             pass
         global _current
         _current = self
+        if p.vtk:
+            os.makedirs(os.path.join(self.out.path, "vtk"), exist_ok=True)
+            rec = ["spheres", "velocity", "intr"] + (["cpm"] if p.law == "cpm" else [])
+            O.engines = O.engines + [w.VTKRecorder(iterPeriod=p.vtk, fileName=os.path.join(self.out.path, "vtk", "snap-"), recorders=rec,
+                                                   label="vtk")]
 
     # ---- bonds ------------------------------------------------------------------------------------------------
     def bonded_pairs(self):

@@ -112,7 +112,8 @@ def solve_shape(setup, ratio_target):
     if flo * fhi > 0:
         raise RuntimeError(f"fc'/ft over {setup.shape} in [{lo}, {hi}] is {flo + ratio_target:.2f} .. {fhi + ratio_target:.2f}: "
                            f"the target {ratio_target:.2f} is not bracketed")
-    return brentq(f, lo, hi, xtol=1e-3 * (hi - lo), rtol=1e-4, maxiter=20)
+    # one seed is noisy at the few-% level: a finer root than 1 % of the bracket buys nothing
+    return brentq(f, lo, hi, xtol=1e-2 * (hi - lo), rtol=1e-3, maxiter=10)
 
 
 def calibrate(grade, setup, E_target=None):

@@ -26,11 +26,15 @@ def main():
     ap.add_argument("--young0", type=float, default=30e9)
     ap.add_argument("--tensile0", type=float, default=10e6)
     ap.add_argument("--E-target-GPa", type=float, default=None, help="override ACI 318's 4700 sqrt(fc') MPa (all grades)")
+    ap.add_argument("--out", default=None, help="folder of the <grade>.json results (default calibration/, where --grade loads them)")
     a = ap.parse_args()
     from yade_concrete import boot
 
     boot.boot()
     from yade_concrete import calibrate as C, output, params as P
+
+    if a.out:
+        os.makedirs(a.out, exist_ok=True)
 
     try:
         model = json.loads(a.model)
@@ -50,11 +54,11 @@ def main():
     results = []
     for g in a.grades.split(","):
         r = C.calibrate(g, setup, a.E_target_GPa)
-        C.write_grade(r)
+        C.write_grade(r, os.path.join(a.out, f"{g}.json") if a.out else None)
         results.append(r)
         print(f"{g}: fc' {r['achieved']['fc']:.2f} ({r['error_pct']['fc']:+.1f} %), ft {r['achieved']['ft']:.3f} "
               f"({r['error_pct']['ft']:+.1f} %), E {r['achieved']['E']:.1f} GPa ({r['error_pct']['E']:+.1f} %)", flush=True)
-    output.write_atomic(os.path.join(C.CAL_DIR, "table.md"), C.table_md(results, " ".join(sys.argv)))
+    output.write_atomic(os.path.join(a.out or C.CAL_DIR, "table.md"), C.table_md(results, " ".join(sys.argv)))
 
 
 if __name__ == "__main__":

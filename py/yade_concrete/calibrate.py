@@ -153,6 +153,7 @@ def calibrate(grade, setup, E_target=None):
 
 
 def write_grade(result, path=None):
+    os.makedirs(os.path.dirname(os.path.abspath(path or CAL_DIR + "/x")), exist_ok=True)
     output.write_json(path or os.path.join(CAL_DIR, f"{result['grade']}.json"), result)
 
 

@@ -53,6 +53,10 @@ CANDIDATES = {
     "roll1.0-weibull1": {"rolling_friction": 1.0, "rolling_stiffness": 1.0, "weibull_modulus": 1.0},
     "conf1.0-signed-roll1.0-weibull1": {"confinement_factor": 1.0, "confinement_signed": True, "rolling_friction": 1.0, "rolling_stiffness": 1.0,
                                         "weibull_modulus": 1.0},
+    "conf0.8-signed-roll0.3-weibull1": {"confinement_factor": 0.8, "confinement_signed": True, "rolling_friction": 0.3, "rolling_stiffness": 1.0,
+                                        "weibull_modulus": 1.0},
+    "conf1.0-signed-roll0.3-weibull1": {"confinement_factor": 1.0, "confinement_signed": True, "rolling_friction": 0.3, "rolling_stiffness": 1.0,
+                                        "weibull_modulus": 1.0},
 }
 
 
@@ -95,8 +99,12 @@ def _worker(job):
 
     opts = job["options"]
     # every option is a params field (params.LAW_OPTIONS for the law's): the scene applies them
+    # the material is pinned to the provisional C25 set: a calibration/C25.json written meanwhile must not change
+    # the material in the middle of a study (measured: it did, at 08:28, and those runs were redone)
+    mat = dict(P.PROVISIONAL["C25"], **P.COMMON)
+    mat.update({k: v for k, v in opts.items() if k in mat})
     p = P.resolve(test=job["test"], n=job["n"], seed=job["seed"], platen_friction=job["platen_friction"], plots=False, progress=False,
-                  grade="C25", **opts)
+                  grade="C25", **dict(opts, **mat))
     t0 = time.time()
     t = scene.LabTest(p, out=None, verbose=False)
     build_s = time.time() - t0
@@ -158,7 +166,9 @@ def load_all(results=RESULTS):
     for fn in sorted(os.listdir(results)):
         if fn.endswith(".json"):
             with open(os.path.join(results, fn)) as f:
-                runs.append(json.load(f))
+                r = json.load(f)
+            if "candidate" in r and not r.get("calibrated"):  # runs only (not bench.json), on the provisional material
+                runs.append(r)
     return runs
 
 
@@ -272,6 +282,7 @@ PLAN = [
       "conf2.0-signed-cap3", "conf1.5-signed-cap4", "conf1.0-signed-weibull1", "roll1.0-weibull1", "conf1.0-signed-roll1.0-weibull1"], 800, [1], [30.0]),
     (["plain", "weibull1", "roll1.0", "conf1.0-signed", "conf1.5-signed-cap4", "conf2.0-signed", "conf1.0-signed-weibull1", "roll1.0-weibull1",
       "conf1.0-signed-roll1.0-weibull1"], 800, [1], [0.0]),
+    (["conf0.8-signed-roll0.3-weibull1", "conf1.0-signed-roll0.3-weibull1"], 800, [1], [30.0, 0.0]),
     (["plain", "conf1.0-signed-weibull1"], 2000, [1, 2, 3], [30.0, 0.0]),
     (["plain", "conf1.0-signed-weibull1"], 10000, [1], [30.0]),
 ]
@@ -462,6 +473,19 @@ frictionless column of the platen table is the guard against false strength):
   {_fmt(*b2['ratio'], 1) if b2 else '?'} at N 2000 ({len(b2['seeds']) if b2 else '?'} seeds; fc' {_fmt(*b2['fc'], 1) if b2 else '?'} MPa,
   ft {_fmt(*b2['ft'], 2) if b2 else '?'} MPa, E {_fmt(*b2['E'], 1) if b2 else '?'} GPa), post-peak drop in both tests:
   the two effects add, scatter lowering ft, confinement raising fc'.
+- *Rolling resistance + Weibull m 1* (roll1.0-weibull1): fc' {v('roll1.0-weibull1', 800, 30.0, 'fc')} MPa frictional,
+  {v('roll1.0-weibull1', 800, 0.0, 'fc')} frictionless, ft {v('roll1.0-weibull1', 800, 30.0, 'ft', nd=2)}: together they double
+  fc' (each alone: {ch('roll1.0', 'fc')}, {ch('weibull1', 'fc')}), fc'/ft {v('roll1.0-weibull1', 800, 30.0, 'ratio')}
+  / {v('roll1.0-weibull1', 800, 0.0, 'ratio')}, but the splitting test turns ductile: it keeps
+  {v('roll1.0-weibull1', 800, 30.0, 'drop', k=1, nd=2)} of its peak at the strain limit 0.004 (no drop to half: no
+  failure by the rule). The weak bonds break everywhere and the rolling-resistant contacts keep the broken network
+  carrying load, in both tests.
+- *Confinement + rolling + Weibull*: conf1.0-signed-roll1.0-weibull1 runs away against frictional platens (no failure)
+  and reaches fc'/ft {v('conf1.0-signed-roll1.0-weibull1', 800, 0.0, 'ratio')} against frictionless ones, with a ductile
+  splitting test; with eta 0.3: beta 0.8 gives {v('conf0.8-signed-roll0.3-weibull1', 800, 30.0, 'ratio')} /
+  {v('conf0.8-signed-roll0.3-weibull1', 800, 0.0, 'ratio')} (frictional / frictionless), beta 1.0
+  {v('conf1.0-signed-roll0.3-weibull1', 800, 30.0, 'ratio')} / {v('conf1.0-signed-roll0.3-weibull1', 800, 0.0, 'ratio')}
+  (see the table for which of them fail with a drop).
 
 **The guard fails.** Against frictionless platens the same model gives fc' {v(best, 800, 0.0, 'fc')} MPa
 (N 800; {_fmt(*b2f['fc'], 1) if b2f else '?'} at N 2000) instead of {v(best, 800, 30.0, 'fc')}, fc'/ft {v(best, 800, 0.0, 'ratio')}
@@ -491,7 +515,7 @@ Wall times are from a machine shared with other jobs.
     return "".join(s)
 
 
-BENCH = ["plain", "weibull1", "roll1.0", "conf1.0-signed", "conf1.0-signed-weibull1"]
+BENCH = ["plain", "roll1.0", "conf1.0-signed-weibull1"]
 
 
 def bench(cands=BENCH, n=2000, steps=3000, reps=2, results=RESULTS):

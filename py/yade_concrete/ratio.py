@@ -111,7 +111,7 @@ def _worker(job):
     kn_platen = [I.phys.kn for I in O.interactions if I.isReal and (I.id1 in t.platens or I.id2 in t.platens)]
     res = scene.run(t, max_steps=400000)
     res = {k: v for k, v in res.items() if not isinstance(v, np.ndarray)}
-    res.update(candidate=job["candidate"], options=opts, n_req=job["n"], build_s=build_s, platen_friction=p.platen_friction, platen_young=p.platen_young,
+    res.update(candidate=job["candidate"], options=opts, n_req=job["n"], material=mat, calibrated=False, build_s=build_s, platen_friction=p.platen_friction, platen_young=p.platen_young,
                platen_kn_median=float(np.median(kn_platen)) if kn_platen else math.nan, bond_kn_median=float(np.median(t.bond_kn)),
                threads=O.numThreads, failed=res["stop_reason"].startswith("stress fell"))
     res["events"] = events_summary(t, res)
@@ -167,7 +167,7 @@ def load_all(results=RESULTS):
         if fn.endswith(".json"):
             with open(os.path.join(results, fn)) as f:
                 r = json.load(f)
-            if "candidate" in r and not r.get("calibrated"):  # runs only (not bench.json), on the provisional material
+            if "candidate" in r:  # runs only (not bench.json)
                 runs.append(r)
     return runs
 

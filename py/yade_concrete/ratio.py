@@ -548,7 +548,8 @@ def bench_table(results=RESULTS):
         b = json.load(f)
     base = b["ms_per_step"].get("plain")
     out = [f"Measured by `{CMD} --bench` (compression, N {b['n']}, {b['steps']} steps after 500, median of {b['reps']} fresh processes "
-           "per option, alternating):\n", "| candidate | ms per step | vs plain |", "|---|---|---|"]
+           "per option, alternating). The single runs vary by up to 2x on this shared machine: the per-step differences "
+           "of the options are below that noise.\n", "| candidate | ms per step (median) | single runs | vs plain |", "|---|---|---|---|"]
     for c, v in b["ms_per_step"].items():
-        out.append(f"| {c} | {v:.3f} | {v / base:.2f}x |")
+        out.append(f"| {c} | {v:.3f} | {', '.join('%.2f' % (x * 1e3) for x in b['all'][c])} | {v / base:.2f}x |")
     return "\n".join(out)

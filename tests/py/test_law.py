@@ -307,21 +307,25 @@ def test_confinement_raises_tensile_limit_by_beta_R2_sigma():
     sigma = fz * (R - iz.geom.penetrationDepth / 2) / (4 * math.pi * R**3)
     assert conf.meanStress[A] == pytest.approx(sigma, rel=1e-9)
     limit = iz.phys.tensileLimit + beta * R**2 * sigma
-    kn_ad = O.interactions[A, D].phys.kn
-    v = 1e-3
-    for b in (D, Ebody):
+    peak, step_increment = pull_until_break(A, D, (D, Ebody))
+    assert limit - 2 * step_increment <= peak <= limit
+    assert peak > 1.5 * iz.phys.tensileLimit  # the option did something
+
+
+def pull_until_break(a, d, movers, v=1e-3, steps=5000):
+    """Move `movers` along +x at v until the a-d bond breaks; returns the peak tension on it and one step's
+    force increment kn v dt."""
+    kn = O.interactions[a, d].phys.kn
+    for b in movers:
         O.bodies[b].state.vel = (v, 0, 0)
     peak = 0.0
-    for _ in range(5000):
+    for _ in range(steps):
         O.step()
-        if not (O.interactions.has(A, D) and O.interactions[A, D].isReal):
-            break
-        i = O.interactions[A, D]
+        if not (O.interactions.has(a, d) and O.interactions[a, d].isReal):
+            return peak, kn * v * O.dt
+        i = O.interactions[a, d]
         peak = max(peak, -i.phys.normalForce.dot(i.geom.normal))
-    else:
-        pytest.fail("the confined bond never broke")
-    assert limit - kn_ad * v * O.dt * 2 <= peak <= limit
-    assert peak > 1.5 * iz.phys.tensileLimit  # the option did something
+    pytest.fail("the bond never broke")
 
 
 def _splitmix64(x):

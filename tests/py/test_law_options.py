@@ -7,7 +7,7 @@ import pytest
 from yade import O, utils
 from yade.wrapper import ConcreteConfinement
 
-from test_law import E, NU, T, bond_first_step, engines, material
+from test_law import E, NU, T, bond_first_step, engines, material, pull_until_break
 
 R = 1e-3
 
@@ -70,19 +70,8 @@ def test_confinement_cap_limits_the_gain():
     sigma = conf.meanStress[A]
     assert beta * R**2 * sigma > 0.5 * T * R**2  # uncapped the gain would exceed the cap by far
     limit = T * R**2 * (1 + cap)
-    kn, v = O.interactions[A, D].phys.kn, 1e-3
-    for b in (D, Eb):
-        O.bodies[b].state.vel = (v, 0, 0)
-    peak = 0.0
-    for _ in range(5000):
-        O.step()
-        if not (O.interactions.has(A, D) and O.interactions[A, D].isReal):
-            break
-        i = O.interactions[A, D]
-        peak = max(peak, -i.phys.normalForce.dot(i.geom.normal))
-    else:
-        pytest.fail("the capped bond never broke")
-    assert limit - kn * v * O.dt * 2 <= peak <= limit
+    peak, step_increment = pull_until_break(A, D, (D, Eb))
+    assert limit - 2 * step_increment <= peak <= limit
     assert iz.phys.tensileLimit == pytest.approx(T * R**2)
 
 

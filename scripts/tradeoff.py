@@ -20,6 +20,7 @@ def main():
     ap.add_argument("--seeds", default="1,2,3")
     ap.add_argument("--grade", default="C25")
     ap.add_argument("--out", default="bench/tradeoff")
+    ap.add_argument("--table-only", action="store_true", help="no runs: the table and plot from the runs kept so far")
     a = ap.parse_args()
     from yade_concrete import boot
 
@@ -29,6 +30,12 @@ def main():
     pts = tradeoff.points(tuple(a.tests.split(",")), tuple(int(s) for s in a.seeds.split(",")))
     recs = []
     for k, (test, fields, seed) in enumerate(pts):
+        if a.table_only:
+            path = os.path.join(a.out, "runs", tradeoff.key(test, fields, seed, a.grade) + ".json")
+            if os.path.isfile(path):
+                with open(path) as f:
+                    recs.append(json.load(f))
+            continue
         r = tradeoff.run_point(test, fields, seed, a.grade, os.path.join(a.out, "runs"))
         recs.append(r)
         print(f"[{k+1}/{len(pts)}] {test} {fields} seed {seed}: fc {r.get('fc_MPa')} ft {r.get('ft_MPa')} E {r.get('E_GPa')} "
@@ -45,7 +52,8 @@ def main():
         for k in ("fc_MPa", "E_GPa", "ft_MPa"):
             if k in r and r[k] is not None:
                 e, sp = r.get(f"err_{k}_pct"), r.get(f"spread_{k}_pct")
-                cells.append(f"{k} {r[k]:.3g} ({e:+.1f}{'' if sp is None else f', {sp:.1f}'})")
+                err = "no reference yet" if e is None else f"{e:+.1f}"
+                cells.append(f"{k} {r[k]:.3g} ({err}{'' if sp is None else f', {sp:.1f}'})")
         lines.append(f"| {r['test']} | {r['axis']} | {r['value']} | {r['n_particles']:.0f} | {r['seeds']} | {r['wall_s']:.1f} | {r['steps']:.0f} | {'; '.join(cells)} |")
     output.write_atomic(os.path.join(a.out, "table.md"), "\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -303,3 +303,23 @@ def test_saved_scene_loaded_without_the_plugin_says_so():
         r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
     assert r.returncode != 0
     assert "ConcreteMat" in r.stderr or "unregistered" in r.stderr.lower(), r.stderr[-2000:]
+
+
+def test_huge_strengths_never_break_and_stay_linear_with_the_predicted_E():
+    """T = C = 1e12 Pa: no bond breaks, the stress-strain curve is a straight line (after the first samples'
+    seating) and its slope on the gauge strain is the affine (Voigt) estimate of the gauge region's bonds
+    (E_voigt_gauge) within the tolerance the scene tests state (0.70-1.10 E_V: platen friction confines the
+    ends). Seen: 1.03 E_V."""
+    import numpy as np
+
+    from yade_concrete import scene
+
+    t = scene.build(test="compression", n=300, tensile_strength=1e12, cohesion=1e12, plots=False, progress=False, verbose=False)
+    s = scene.run(t, max_steps=4000)
+    assert t.law.bondsBrokenTension == 0 and t.law.bondsBrokenShear == 0
+    eps, sig = np.array(t.series["strain_gauge"][3:]), np.array(t.series["stress"][3:])
+    slope, icpt = np.polyfit(eps, sig, 1)
+    resid = sig - (slope * eps + icpt)
+    assert np.max(np.abs(resid)) < 0.01 * np.max(np.abs(sig))  # linear within 1 %
+    ev = s["E_voigt_gauge_GPa"] * 1e9
+    assert 0.70 * ev <= slope <= 1.10 * ev

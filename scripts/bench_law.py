@@ -20,7 +20,7 @@ REPO = os.path.dirname(HERE)
 LAWS = ("concrete", "cohfrict", "cpm")  # also: concrete6d (ours on ScGeom6D: what the 6D geometry costs)
 
 
-def worker(law, n, steps, range_):
+def worker(law, n, steps, range_, timing=False):
     import math
 
     from yade import O, pack
@@ -63,17 +63,22 @@ def worker(law, n, steps, range_):
     O.engines[2].geomDispatcher.functors[0].interactionDetectionFactor = 1.0
     O.run(50, True)
     n_intr = sum(1 for i in O.interactions if i.isReal)
+    if timing:
+        O.timingEnabled = True
+        for e in O.engines:
+            e.execTime = 0
     t0 = time.perf_counter()
     O.run(steps, True)
     dt = time.perf_counter() - t0
+    engines = {e.__class__.__name__: round(e.execTime * 1e-9 / steps * 1e3, 4) for e in O.engines} if timing else None
     n_intr2 = sum(1 for i in O.interactions if i.isReal)
     return {"law": law, "n": len(O.bodies), "steps": steps, "wall_s": dt, "steps_per_s": steps / dt,
-            "interactions": n_intr, "interactions_end": n_intr2}
+            "interactions": n_intr, "interactions_end": n_intr2, "engine_ms_per_step": engines}
 
 
-def measure(law, threads, n, steps, range_):
+def measure(law, threads, n, steps, range_, timing=False):
     cmd = [os.path.join(REPO, "build", "yade-concrete"), f"-j{threads}", "-n", "-x", __file__, "--worker", law, "--n", str(n),
-           "--steps", str(steps), "--range", str(range_)]
+           "--steps", str(steps), "--range", str(range_)] + (["--timing"] if timing else [])
     r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
     for line in r.stdout.splitlines():
         if line.startswith("BENCH "):
@@ -91,9 +96,10 @@ def main():
     ap.add_argument("--laws", default=",".join(LAWS))
     ap.add_argument("--out", default=os.path.join(REPO, "bench", "law.json"))
     ap.add_argument("--worker")
+    ap.add_argument("--timing", action="store_true", help="also time each engine (O.timingEnabled): ms per step")
     a = ap.parse_args(sys.argv[1:])
     if a.worker:
-        print("BENCH " + json.dumps(worker(a.worker, a.n, a.steps, a.range)), flush=True)
+        print("BENCH " + json.dumps(worker(a.worker, a.n, a.steps, a.range, a.timing)), flush=True)
         return
     laws = a.laws.split(",")
     res = {}
@@ -101,7 +107,7 @@ def main():
         for rep in range(a.repeats):
             order = laws if rep % 2 == 0 else laws[::-1]
             for law in order:
-                r = measure(law, j, a.n, a.steps, a.range)
+                r = measure(law, j, a.n, a.steps, a.range, a.timing)
                 res.setdefault((law, j), []).append(r)
                 print(f"-j{j} {law:9s} {r['steps_per_s']:8.1f} steps/s  ({r['n']} spheres, {r['interactions']} interactions)", flush=True)
     table = []

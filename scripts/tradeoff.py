@@ -42,11 +42,12 @@ def main():
               f"{r['wall_s']:.1f} s", flush=True)
     rows = tradeoff.table(recs)
     output.write_json(os.path.join(a.out, "table.json"), rows)
-    lines = ["| test | axis | value | N | seeds | wall s | steps | measure: value (error vs reference %, seed spread %) |", "|---|---|---|---|---|---|---|---|"]
+    lines = ["| test | axis | value | N | seeds | wall s | steps | Mparticle-steps | measure: value (error vs reference %, seed spread %) |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if r["axis"] == "seed spread":
-            lines.append(f"| {r['test']} | seed spread of {r['value']} | | | | | | base {r['base_pct']:.2f} %, reference {r['reference_pct']:.2f} % |"
-                         if r["base_pct"] is not None and r["reference_pct"] is not None else f"| {r['test']} | seed spread | {r['value']} | | | | | n/a |")
+            lines.append(f"| {r['test']} | seed spread of {r['value']} | | | | | | | base {r['base_pct']:.2f} %, reference {r['reference_pct']:.2f} % |"
+                         if r["base_pct"] is not None and r["reference_pct"] is not None else f"| {r['test']} | seed spread | {r['value']} | | | | | | n/a |")
             continue
         cells = []
         for k in ("fc_MPa", "E_GPa", "ft_MPa"):
@@ -54,7 +55,13 @@ def main():
                 e, sp = r.get(f"err_{k}_pct"), r.get(f"spread_{k}_pct")
                 err = "no reference yet" if e is None else f"{e:+.1f}"
                 cells.append(f"{k} {r[k]:.3g} ({err}{'' if sp is None else f', {sp:.1f}'})")
-        lines.append(f"| {r['test']} | {r['axis']} | {r['value']} | {r['n_particles']:.0f} | {r['seeds']} | {r['wall_s']:.1f} | {r['steps']:.0f} | {'; '.join(cells)} |")
+        lines.append(f"| {r['test']} | {r['axis']} | {'' if r['value'] is None else r['value']} | {r['n_particles']:.0f} | {r['seeds']} | {r['wall_s']:.1f} | "
+                     f"{r['steps']:.0f} | {r['mpsteps']:.1f} | {'; '.join(cells)} |")
+    for k, what in (("wall_s", "wall time"), ("steps", "steps")):
+        x = tradeoff.scaling_exponent(recs, k)
+        if x is not None:
+            lines.append(f"\nCompression at the quasi-static rate of each size (rate = 0.5/s (2000/n)^(1/3), seed 1, n {tradeoff.SCALING_N}): "
+                         f"{what} ~ N^{x:.2f}")
     output.write_atomic(os.path.join(a.out, "table.md"), "\n".join(lines) + "\n")
     print("\n".join(lines))
     try:

@@ -16,7 +16,7 @@ def parser(test):
     ap = argparse.ArgumentParser(prog=f"{test}.py", description=f"yade-concrete: the paper's {test} test as a YADE scene")
     ap.add_argument("--grade", default="C25", help="C20, C25 or C30 (default C25)")
     ap.add_argument("--law", default="concrete", help="concrete (ours, default), cohfrict or cpm")
-    ap.add_argument("--preset", default=None, help=f"one of {sorted(P.PRESETS)}")
+    ap.add_argument("--preset", default=None, help="speed against accuracy: fast, balanced (the default) or accurate (bench/README.md); lab: the real 150 mm cylinder")
     ap.add_argument("--out", default=None, help="run folder (default runs/<test>-<grade>-<law>-n<N>-s<seed>-<time>)")
     ap.add_argument("--vtk", type=int, default=0, help="VTKRecorder period in steps (0: no VTK)")
     ap.add_argument("--no-plots", action="store_true")

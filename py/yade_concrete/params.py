@@ -68,13 +68,30 @@ PROVISIONAL = {
 }
 COMMON = {"poisson": 0.2, "friction_angle": 30.0, "density": 2340.0}
 
-# presets: named resolutions / speeds (fields overridden on top of the defaults)
+# Speed/accuracy presets (issue 7): resolution, time step, strain rate and damping of each test, chosen by
+# measurement from the sweep of scripts/tradeoff.py (bench/tradeoff/table.md, bench/README.md). Without --preset
+# a run is "balanced" (where a calibration of the grade gives its own resolution n, that n is kept).
+# "lab" is not a speed choice but the real specimen: the 150 mm cylinder at R = 2 mm (~100,000 spheres, hours).
 PRESETS = {
-    "quick": {"n": 600},  # seconds; tests and smoke runs
-    "default": {},  # n 3000 (compression) / 2000 (brazilian): the main job, ~1-3 min on 2 cores
-    "fine": {"n": 10000},
-    "lab": {"diameter": 0.150, "n": None},  # the real 150 mm cylinder at R = 2 mm, ~100,000 spheres (hours)
+    "fast": {"compression": {"n": 1000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4},
+             "brazilian": {"n": 1000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4}},
+    "balanced": {"compression": {"n": 2000, "dt_safety": 0.8, "strain_rate": 0.5, "damping": 0.4},
+                 "brazilian": {"n": 2000, "dt_safety": 0.8, "strain_rate": 0.5, "damping": 0.4}},
+    "accurate": {"compression": {"n": 4000, "dt_safety": 0.5, "strain_rate": 0.25, "damping": 0.4},
+                 "brazilian": {"n": 4000, "dt_safety": 0.5, "strain_rate": 0.25, "damping": 0.4}},
+    "lab": {"compression": {"diameter": 0.150, "n": None}, "brazilian": {"diameter": 0.150, "n": None}},
 }
+DEFAULT_PRESET = "balanced"
+
+
+def preset_fields(name, test):
+    """The fields a preset sets for a test (a copy); ParamError for an unknown preset or test."""
+    if name not in PRESETS:
+        raise ParamError(f"unknown preset {name!r} (--preset); known: {', '.join(PRESETS)}")
+    if test not in PRESETS[name]:
+        raise ParamError(f"unknown test {test!r}; known: {', '.join(TESTS)}")
+    return dict(PRESETS[name][test])
+
 
 MIN_PARTICLES = 200  # below this a cylinder of uniform spheres has D/R < ~8: no continuum left to measure
 
@@ -105,6 +122,10 @@ def law_options_on(p):
     """The law options of p that are switched on (field -> value)."""
     return {k: getattr(p, k) for k in LAW_OPTIONS
             if k not in ("rolling_stiffness",) and getattr(p, k) not in (None, False, 0, 0.0)}
+
+
+# particle shapes (Params.clump; specimen.clump_template): members on a line (2), a triangle (3), a tetrahedron (4)
+CLUMP_TEMPLATES = ("dimer", "trimer", "tetra")
 
 
 def cli_flag(field):
@@ -144,6 +165,8 @@ class Params:
     size_spread: float = 0.0  # radii uniform in R(1 +- size_spread)
     seed: int = 1
     bond_range: float = 1.5  # interactionDetectionFactor at bonding
+    clump: str = None  # particle shape (issue 10): None = spheres; a CLUMP_TEMPLATES name = each particle a rigid clump of that many spheres
+    clump_overlap: float = 0.5  # 1 - (centre distance of neighbour members) / (2 member radius); 0: touching members
     # loading
     strain_rate: float = 0.5  # 1/s: platen closing speed / (H or D)
     damping: float = 0.4  # NewtonIntegrator.damping = alpha of the paper's eq. (9)
@@ -193,10 +216,13 @@ def resolve(**kw):
     if unknown:
         raise ParamError(f"unknown parameter(s) {unknown}; known: {sorted(fields)}")
     base = {}
+    test = kw.get("test") or Params.test
+    if test not in TESTS:
+        raise ParamError(f"unknown test {test!r}; known: {', '.join(TESTS)}")
+    # an explicit preset overrides the calibration's resolution; the default one fills only what nothing else set
+    soft = preset_fields(DEFAULT_PRESET, test) if preset is None else {}
     if preset is not None:
-        if preset not in PRESETS:
-            raise ParamError(f"unknown preset {preset!r}; known: {sorted(PRESETS)}")
-        base.update(PRESETS[preset])
+        base.update(preset_fields(preset, test))
     base.update({k: v for k, v in kw.items() if v is not None})
     p = Params(**base)
     if p.test not in TESTS:
@@ -221,12 +247,13 @@ def resolve(**kw):
     for k, v in mat.items():
         if getattr(p, k) is None:
             setattr(p, k, v)
+    for k, v in soft.items():
+        if k not in base and not (k == "n" and (p.n is not None or p.diameter is not None)):
+            setattr(p, k, v)
     if p.aspect is None:
         p.aspect = 2.0 if p.test == "compression" else 0.5
     if p.strain_limit is None:
         p.strain_limit = 0.01 if p.test == "compression" else 0.004
-    if p.n is None and p.diameter is None and "n" not in base:
-        p.n = 3000 if p.test == "compression" else 2000
     _validate(p)
     return p
 
@@ -276,6 +303,11 @@ def _validate(p):
         raise ParamError(f"checkpoint_every (--checkpoint-every) must be a non-negative integer number of steps, got {p.checkpoint_every!r}")
     if not isinstance(p.seed, int) or isinstance(p.seed, bool) or p.seed < 0:
         raise ParamError(f"seed (--seed) must be a non-negative integer, got {p.seed!r}")
+    if p.clump is not None and p.clump not in CLUMP_TEMPLATES:
+        raise ParamError(f"clump ({cli_flag('clump')}) must be one of {', '.join(CLUMP_TEMPLATES)} (or None: spheres), got {p.clump!r}")
+    _positive(p, ["clump_overlap"], allow_zero=True)
+    if not p.clump_overlap < 0.95:
+        raise ParamError(f"clump_overlap ({cli_flag('clump_overlap')}) must be in [0, 0.95), got {p.clump_overlap!r}")
 
 
 PHI_GUESS = 0.60  # solid fraction the packing reaches (measured 0.60-0.62 for our frictionless growth)

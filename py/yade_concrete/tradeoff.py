@@ -6,28 +6,41 @@ point, the most accurate one (finest resolution, slowest rate, smallest step), w
 the base and the reference points, so that noise is not read as a trend.
 """
 import json
+import math
 import os
 import statistics
 import time
 
 from . import output, params as P
 
-# the swept axes and their values; the other fields keep BASE
+# the swept axes and their values; the other fields keep BASE. Resolution as D/R: compression (H = 2D) n 500 /
+# 1000 / 2000 / 4000 / 10000 -> D/R ~ 13 / 17 / 21 / 27 / 36 (the paper's ~10,000 spheres); splitting (L = D/2)
+# n 500 / 1000 / 2000 / 4000 -> D/R ~ 21 / 27 / 33 / 42.
 AXES = {
     "n": [500, 1000, 2000, 4000],
     "dt_safety": [0.2, 0.5, 0.8, 0.95],
     "strain_rate": [0.1, 0.25, 0.5, 1.0, 2.0],
     "damping": [0.0, 0.2, 0.4, 0.6, 0.8],
 }
+AXES_EXTRA = {"compression": {"n": [10000]}}  # run last (the most expensive points)
 BASE = {"n": 2000, "dt_safety": 0.8, "strain_rate": 0.5, "damping": 0.4}
 # the most accurate point affordable here (a run of ~5 min on 2 cores): twice the base resolution, half its rate,
 # 0.5 of its step; the sweep itself shows how far each axis still moves the results from it
 REFERENCE = {"n": 4000, "dt_safety": 0.5, "strain_rate": 0.25, "damping": 0.4}
+SPEED_PRESETS = ("fast", "balanced", "accurate")
 KEYS = {"compression": ("fc_MPa", "E_GPa"), "brazilian": ("ft_MPa",)}
+# wall time against particle count at the quasi-static rate of each size: the loading time is kept a fixed
+# multiple of the wave transit time across the specimen (D ~ n^(1/3)), i.e. rate = BASE rate (2000 / n)^(1/3)
+SCALING_N = [1000, 2000, 4000, 10000]
 
 
-def points(tests=("compression", "brazilian"), seeds=(1, 2, 3), axes=None):
-    """(test, fields, seed) of the sweep: every axis value once (seed 1), base and reference over all seeds."""
+def scaling_fields(n):
+    return dict(BASE, n=n, strain_rate=round(BASE["strain_rate"] * (BASE["n"] / n) ** (1 / 3), 4))
+
+
+def points(tests=("compression", "brazilian"), seeds=(1, 2, 3), axes=None, scaling=True):
+    """(test, fields, seed) of the sweep: base and reference, then every axis value, each over all seeds; the
+    expensive extra points (AXES_EXTRA) and the size-scaling series (compression, first seed) last."""
     axes = axes or AXES
     out = []
     for test in tests:
@@ -38,8 +51,47 @@ def points(tests=("compression", "brazilian"), seeds=(1, 2, 3), axes=None):
             for v in vals:
                 f = dict(BASE, **{ax: v})
                 if f != BASE:
-                    out.append((test, f, seeds[0]))
-    return out
+                    out += [(test, f, s) for s in seeds]
+    if scaling and "compression" in tests:
+        out += [("compression", scaling_fields(n), seeds[0]) for n in SCALING_N if scaling_fields(n) != BASE]
+    for test in tests:
+        for ax, vals in AXES_EXTRA.get(test, {}).items():
+            out += [(test, dict(BASE, **{ax: v}), s) for v in vals for s in seeds]
+    # the presets themselves (params.PRESETS), measured over all seeds: balanced and accurate are points of the
+    # sweep (base and reference); a composite preset (fast) is a point of its own
+    for test in tests:
+        for name in SPEED_PRESETS:
+            f = {k: P.preset_fields(name, test)[k] for k in BASE}
+            out += [(test, f, s) for s in seeds if (test, f, s) not in out]
+    # cheapest first (an interrupted sweep has the most points), the extra points always last
+    extra = [p for p in out if p[1]["n"] in AXES_EXTRA.get(p[0], {}).get("n", []) and p[1]["strain_rate"] == BASE["strain_rate"]]
+    rest = [p for p in out if p not in extra]
+    return sorted(rest, key=cost_estimate) + extra
+
+
+def cost_estimate(point):
+    """Relative cost of a point: particles x steps ~ n / (dt_safety strain_rate); splitting runs are ~1/3 as long."""
+    test, f, _ = point
+    return f["n"] / (f["dt_safety"] * f["strain_rate"]) * (1 if test == "compression" else 0.35)
+
+
+def scaling_exponent(recs, key="wall_s"):
+    """Least-squares slope of log(key) against log(n_particles) over the size-scaling series (and the base run
+    of the same seed): wall time ~ N^slope."""
+    import numpy as np
+
+    pts = {}
+    for r in recs:
+        if r["test"] != "compression":
+            continue
+        n = r["fields"]["n"]
+        if r["fields"] == scaling_fields(n) and r.get(key):
+            pts.setdefault(n, []).append((r["n_particles"], r[key]))
+    if len(pts) < 2:
+        return None
+    xy = [(math.log(np_), math.log(v)) for n in sorted(pts) for np_, v in pts[n][:1]]
+    x, y = np.array(xy).T
+    return float(np.polyfit(x, y, 1)[0])
 
 
 def key(test, fields, seed, grade):
@@ -61,6 +113,21 @@ def run_point(test, fields, seed, grade="C25", results="bench/tradeoff"):
     os.makedirs(results, exist_ok=True)
     output.write_json(path, rec)
     return rec
+
+
+def label(test, f):
+    """(axis, value) naming a point: base, reference, a preset, a size-scaling point, or the one axis it moves."""
+    if f == REFERENCE:
+        return "reference", None
+    if f == BASE:
+        return "base", None
+    for name in SPEED_PRESETS:
+        if f == {k: P.preset_fields(name, test)[k] for k in BASE}:
+            return "preset", name
+    if test == "compression" and f == scaling_fields(f["n"]):
+        return "scaling", f["n"]
+    moved = [k for k in f if f[k] != BASE[k]]
+    return (moved[0], f[moved[0]]) if len(moved) == 1 else ("+".join(moved), None)
 
 
 def table(recs):
@@ -86,9 +153,9 @@ def table(recs):
             if t != test:
                 continue
             f = json.loads(fj)
-            axis = "reference" if f == REFERENCE else "base" if f == BASE else next(k for k in f if f[k] != BASE[k])
-            row = dict(test=test, axis=axis, value=f.get(axis) if axis in f else None, fields=f, seeds=len(rs),
-                       wall_s=mean(rs, "wall_s"), steps=mean(rs, "steps"), n_particles=mean(rs, "n_particles"))
+            axis, value = label(test, f)
+            row = dict(test=test, axis=axis, value=value, fields=f, seeds=len(rs), wall_s=mean(rs, "wall_s"), steps=mean(rs, "steps"),
+                       n_particles=mean(rs, "n_particles"), mpsteps=mean([dict(x=r["steps"] * r["n_particles"] / 1e6) for r in rs], "x"))
             for k in KEYS[test]:
                 m, mr = mean(rs, k), mean(ref, k)
                 row[k] = m

@@ -152,7 +152,7 @@ def test_scene_applies_the_options():
     import yade.wrapper as w
     from yade_concrete import scene
 
-    t = scene.build(test="compression", preset="quick", plots=False, progress=False, verbose=False, confinement_factor=0.5,
+    t = scene.build(test="compression", n=600, plots=False, progress=False, verbose=False, confinement_factor=0.5,
                     confinement_signed=True, confinement_cap=3.0, weibull_modulus=2.0, rolling_friction=0.3, rolling_stiffness=0.5)
     kinds = [type(e) for e in O.engines]
     assert kinds.index(w.ConcreteConfinement) == kinds.index(w.InteractionLoop) - 1
@@ -162,6 +162,6 @@ def test_scene_applies_the_options():
     limits = [I.phys.tensileLimit for I in O.interactions if isinstance(I.phys, w.ConcretePhys) and I.phys.bonded]
     assert min(limits) < 0.5 * max(limits)  # the scatter acted at bonding
     O.reset()
-    t = scene.build(test="compression", preset="quick", plots=False, progress=False, verbose=False)
+    t = scene.build(test="compression", n=600, plots=False, progress=False, verbose=False)
     assert w.ConcreteConfinement not in [type(e) for e in O.engines]
     assert (t.law.confinementFactor, t.law.rollingFriction, t.ip2.weibullModulus) == (0, 0, 0)

@@ -10,7 +10,8 @@ BUILD=${BUILD:-build}
 # yade, its Python, the headers' own dependencies (Eigen, CGAL, OpenMPI's mpi.h, Boost, Python.h), the build
 # tools and the test tools; all Debian packages.
 packages=(yade python3-yade libeigen3-dev libcgal-dev libopenmpi-dev libboost-dev python3-dev cmake g++ make
-	libgtest-dev python3-pytest python3-numpy python3-scipy python3-matplotlib)
+	libgtest-dev python3-pytest python3-numpy python3-scipy python3-matplotlib
+	python3-distributed python3-mpi4py openmpi-bin)
 missing=()
 for p in "${packages[@]}"; do
 	dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

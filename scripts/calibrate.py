@@ -17,8 +17,9 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--grades", default="C20,C25,C30")
-    ap.add_argument("--n", type=int, default=800)
+    ap.add_argument("--n", type=int, default=2000, help="resolution (default 2000: the balanced preset, bench/README.md)")
     ap.add_argument("--seeds", default="1,2,3")
+    ap.add_argument("--shape-seeds", default=None, help="seeds of the shape solve and the scaling run (default: all of --seeds)")
     ap.add_argument("--model", default="{}", help="law options held fixed, as JSON of Params fields")
     ap.add_argument("--shape", default=None, help="the Params field solved for fc'/ft")
     ap.add_argument("--bracket", default=None, help="lo,hi of the shape parameter")
@@ -46,7 +47,8 @@ def main():
         sys.exit("calibrate.py: error: --shape and --bracket go together")
     setup = C.Setup(n=a.n, seeds=tuple(int(s) for s in a.seeds.split(",")), model=model, shape=a.shape,
                     bracket=tuple(float(x) for x in a.bracket.split(",")) if a.bracket else None,
-                    cohesion_over_tensile=a.cohesion_over_tensile, young0=a.young0, tensile0=a.tensile0)
+                    cohesion_over_tensile=a.cohesion_over_tensile, young0=a.young0, tensile0=a.tensile0,
+                    shape_seeds=tuple(int(s) for s in a.shape_seeds.split(",")) if a.shape_seeds else None)
     try:
         P.resolve(test="compression", n=setup.n, **model)  # the model's fields exist and are valid
     except P.ParamError as e:

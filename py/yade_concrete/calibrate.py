@@ -61,8 +61,9 @@ def run_one(fields, runs_dir):
 @dataclasses.dataclass
 class Setup:
     """What a calibration holds fixed: resolution, seeds, model options, C/T, and the reference scale."""
-    n: int = 800
+    n: int = 2000  # the balanced preset's resolution: fc' within 2 % of the accurate reference (bench/README.md); n 800 is ~10 % low
     seeds: tuple = (1, 2, 3)
+    shape_seeds: tuple = None  # seeds of the shape solve and of the scaling run (None: all seeds)
     model: dict = dataclasses.field(default_factory=dict)  # law options (Params fields), e.g. confinement_signed
     shape: str = None  # the Params field solved for fc'/ft (None: the model has no free shape)
     bracket: tuple = None  # (lo, hi) of the shape parameter
@@ -99,13 +100,15 @@ def measure(setup, young, tensile, shape_value=None, seeds=None):
 
 
 def solve_shape(setup, ratio_target):
-    """The shape value whose fc'/ft (seed 1, reference scale) is the target: scipy.optimize.brentq."""
+    """The shape value whose fc'/ft (mean over setup.shape_seeds, reference scale) is the target:
+    scipy.optimize.brentq. The mean over seeds, not one seed: a seed's noise (several % at N 800) would move
+    the root by more than the 2 % goal."""
     from scipy.optimize import brentq
 
-    seed = (setup.seeds[0],)
+    seeds = setup.shape_seeds or setup.seeds
 
     def f(x):
-        return measure(setup, setup.young0, setup.tensile0, x, seed)["ratio_mean"] - ratio_target
+        return measure(setup, setup.young0, setup.tensile0, x, seeds)["ratio_mean"] - ratio_target
 
     lo, hi = setup.bracket
     flo, fhi = f(lo), f(hi)
@@ -116,6 +119,17 @@ def solve_shape(setup, ratio_target):
     return brentq(f, lo, hi, xtol=1e-2 * (hi - lo), rtol=1e-3, maxiter=10)
 
 
+def scale_material(young0, tensile0, E0, fc0, ft0, E_target, fc_target, ft_target):
+    """(young, tensile_strength) from one measurement (E0, fc0, ft0) at (young0, tensile0), by the model's scaling:
+    E = e young, so young = young0 E_target / E0; fc' = a T and ft = b T, so T minimises the relative errors
+    (a T / fc_t - 1)^2 + (b T / ft_t - 1)^2, i.e. T = (a/fc_t + b/ft_t) / (a^2/fc_t^2 + b^2/ft_t^2)."""
+    if not all(v > 0 for v in (young0, tensile0, E0, fc0, ft0, E_target, fc_target, ft_target)):
+        raise ValueError(f"scale_material needs positive values, got {(young0, tensile0, E0, fc0, ft0, E_target, fc_target, ft_target)}")
+    a, b = fc0 / tensile0, ft0 / tensile0
+    tensile = (a / fc_target + b / ft_target) / (a**2 / fc_target**2 + b**2 / ft_target**2)
+    return young0 * E_target / E0, tensile
+
+
 def calibrate(grade, setup, E_target=None):
     """Calibrated parameters of one grade, its achieved values over the seeds and their errors."""
     t0 = time.time()
@@ -123,12 +137,8 @@ def calibrate(grade, setup, E_target=None):
     E_t = E_target or tg["E_GPa"]
     ratio_t = tg["fc_MPa"] / tg["ft_MPa"]
     shape = solve_shape(setup, ratio_t) if setup.shape else None
-    ref = measure(setup, setup.young0, setup.tensile0, shape, (setup.seeds[0],))
-    young = setup.young0 * E_t / ref["E_mean"]  # E proportional to Ec
-    # strengths proportional to T: least squares over both targets (relative errors), seed 1
-    a, b = ref["fc_mean"] / setup.tensile0, ref["ft_mean"] / setup.tensile0
-    # minimise (aT/fc - 1)^2 + (bT/ft - 1)^2  ->  T = (a/fc + b/ft) / (a^2/fc^2 + b^2/ft^2)
-    tensile = (a / tg["fc_MPa"] + b / tg["ft_MPa"]) / (a**2 / tg["fc_MPa"] ** 2 + b**2 / tg["ft_MPa"] ** 2)
+    ref = measure(setup, setup.young0, setup.tensile0, shape, setup.shape_seeds or setup.seeds)
+    young, tensile = scale_material(setup.young0, setup.tensile0, ref["E_mean"], ref["fc_mean"], ref["ft_mean"], E_t, tg["fc_MPa"], tg["ft_MPa"])
     fin = measure(setup, young, tensile, shape)
     err = {k: 100 * (fin[k + "_mean"] - tg[t]) / tg[t] for k, t in (("fc", "fc_MPa"), ("ft", "ft_MPa"), ("E", "E_GPa"))}
     material = dict(young=young, tensile_strength=tensile, cohesion=setup.cohesion_over_tensile * tensile,
@@ -148,7 +158,7 @@ def calibrate(grade, setup, E_target=None):
         "error_pct": err,
         "runs": fin["runs"],
         "wall_s": time.time() - t0,
-        "method": "shape by brentq on fc'/ft (seed 1), Ec and T by scaling, final set over the seeds",
+        "method": "shape by brentq on the mean fc'/ft over the shape seeds, Ec and T by scaling of their mean, final set over the seeds",
     }
 
 

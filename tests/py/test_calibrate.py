@@ -1,0 +1,32 @@
+"""Calibration by scaling (issue 6): the closed-form steps, checked against hand-computed values."""
+import pytest
+
+from yade_concrete import calibrate as C
+
+
+def test_scaling_hits_both_targets_when_the_ratio_is_right():
+    # a reference run at young0 30 GPa, T0 10 MPa measured E 29.4 GPa, fc' 48 MPa, ft 2 MPa (fc'/ft = 24).
+    # Target E 25.3, fc' 29.08, ft 29.08/24: young = 30 * 25.3 / 29.4 = 25.8163 GPa; T = 10 * 29.08/48 = 6.0583 MPa
+    young, T = C.scale_material(30e9, 10e6, 29.4, 48.0, 2.0, 25.3, 29.08, 29.08 / 24)
+    assert young == pytest.approx(25.816326530612e9, rel=1e-12)
+    assert T == pytest.approx(6.058333333333e6, rel=1e-12)
+
+
+def test_scaling_splits_the_error_when_the_ratio_is_wrong():
+    # fc'/ft of the model 8 (a = 4.8, b = 0.6 per MPa of T), targets fc' 29.08, ft 1.2 (ratio 24.2).
+    # T = (a/fc + b/ft) / (a^2/fc^2 + b^2/ft^2) = (0.165062 + 0.5) / (0.027245 + 0.25) = 2.398820 MPa (by hand),
+    # fc' = 11.51 MPa (-60 %), ft = 1.439 MPa (+20 %): no T matches both, least squares of relative errors
+    _, T = C.scale_material(30e9, 10e6, 30.0, 48.0, 6.0, 30.0, 29.08, 1.2)
+    assert T == pytest.approx(2.398820e6, rel=1e-6)
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, float("nan")])
+def test_scaling_refuses_bad_measures(bad):
+    with pytest.raises(ValueError, match="positive"):
+        C.scale_material(30e9, 10e6, bad, 48.0, 2.0, 25.3, 29.08, 1.2)
+
+
+def test_default_resolution_is_the_balanced_preset():
+    from yade_concrete import params as P
+
+    assert C.Setup().n == P.PRESETS["balanced"]["compression"]["n"]

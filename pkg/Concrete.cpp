@@ -96,7 +96,8 @@ bool Law2_ScGeom_ConcretePhys_Concrete::go(shared_ptr<IGeom>& ig, shared_ptr<IPh
 	// contains only the code its features need.
 	ScGeom*       geom = static_cast<ScGeom*>(ig.get());
 	ConcretePhys* phys = static_cast<ConcretePhys*>(ip.get());
-	const int flags = (scene->trackEnergy ? 1 : 0) | (recordEvents ? 2 : 0) | (confinementFactor > 0 && confinement ? 4 : 0) | (rollingFriction > 0 ? 8 : 0);
+	const int flags = (scene->trackEnergy ? 1 : 0) | (recordEvents ? 2 : 0) | (confinementFactor > 0 && confinement ? 4 : 0) | (rollingFriction > 0 ? 8 : 0)
+	        | (jointElements > 0 ? 16 : 0);
 	using Impl      = bool (Law2_ScGeom_ConcretePhys_Concrete::*)(ScGeom*, ConcretePhys*, Interaction*);
 	static const Impl impl[16] = { &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, false, false, false>,
 		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, false, false, false>,
@@ -115,7 +116,107 @@ bool Law2_ScGeom_ConcretePhys_Concrete::go(shared_ptr<IGeom>& ig, shared_ptr<IPh
 		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, true, true, true>,
 		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, true, true, true> };
 	if (flags == 0) return goImpl<false, false, false, false>(geom, phys, I); // the paper's law: a direct call
+	if (flags & 16) {
+		switch (flags & 3) {
+			case 0: return goJoint<false, false>(geom, phys, I);
+			case 1: return goJoint<true, false>(geom, phys, I);
+			case 2: return goJoint<false, true>(geom, phys, I);
+			default: return goJoint<true, true>(geom, phys, I);
+		}
+	}
 	return (this->*impl[flags])(geom, phys, I);
+}
+
+template <bool TrackEnergy, bool RecordEvents> bool Law2_ScGeom_ConcretePhys_Concrete::goJoint(ScGeom* geom, ConcretePhys* phys, Interaction* I)
+{
+	const Vector3r& n = geom->normal;
+	const int       N = math::min(jointElements, yade_concrete::maxJointElements);
+	if (phys->jointMask == -1) { // the law's first step on this contact
+		if (phys->bonded) {
+			phys->jointMask = int((1u << N) - 1u);
+			phys->jointAxis = n.cross(math::abs(n[0]) < 0.9 ? Vector3r::UnitX() : Vector3r::UnitY()).normalized();
+		} else
+			phys->jointMask = -2;
+	}
+	if (phys->jointMask == -2) return goImpl<TrackEnergy, RecordEvents, false, false>(geom, phys, I); // never bonded: the plain law
+	Vector3r& fs = geom->rotate(phys->shearForce);
+	fs -= phys->ks * geom->shearIncrement();
+	Vector3r& t1 = geom->rotate(phys->jointAxis);
+	t1 -= n.dot(t1) * n;
+	t1.normalize();
+	Vector3r& th = geom->rotate(phys->jointRotation);
+	Vector3r  dr = (Body::byId(I->getId2(), scene)->state->angVel - Body::byId(I->getId1(), scene)->state->angVel) * scene->dt;
+	th += dr;
+	th -= n.dot(th) * n;
+	const Vector3r t2   = n.cross(t1);
+	const Real     rmin = math::min(geom->radius1, geom->radius2);
+	const Real     rc   = yade_concrete::jointCentroidRadius(N, Real(jointRadius * rmin));
+	Real           d[yade_concrete::maxJointElements], fe[yade_concrete::maxJointElements];
+	Vector3r       xn[yade_concrete::maxJointElements];
+	const Real     twoPi = Real(2 * 3.14159265358979323846);
+	for (int e = 0; e < N; ++e) {
+		const Real phi = (e + Real(0.5)) * twoPi / N;
+		xn[e]          = (rc * (math::cos(phi) * t1 + math::sin(phi) * t2)).cross(n);
+		d[e]           = th.dot(xn[e]);
+	}
+	unsigned   mask = unsigned(phys->jointMask);
+	Real       fn   = 0;
+	const auto out  = yade_concrete::jointStep(mask, N, Real(geom->penetrationDepth - phys->refPenetration), d, phys->kn, phys->tensileLimit,
+                                                 phys->cohesionLimit, phys->tangensOfFrictionAngle, Real(jointOpenLimit * rmin), fs, fe, fn);
+	phys->jointMask = int(mask);
+	phys->bonded    = mask != 0;
+	if (!(math::isfinite(fn) && math::isfinite(fs[0] + fs[1] + fs[2]) && math::isfinite(th[0] + th[1] + th[2]))) {
+#pragma omp critical(concreteLaw2Error)
+		{
+			if (numericError.empty()) {
+				numericError = "non-finite contact force between bodies " + boost::lexical_cast<std::string>(I->getId1()) + " and "
+				        + boost::lexical_cast<std::string>(I->getId2()) + " at iteration " + boost::lexical_cast<std::string>(scene->iter)
+				        + " (time step above the critical one?)";
+				LOG_ERROR(numericError << "; simulation stopped.");
+			}
+			scene->stopAtIter = scene->iter + 1;
+		}
+		phys->normalForce = phys->shearForce = Vector3r::Zero();
+		return true;
+	}
+	if (out.failure != yade_concrete::failureNone) { // the last bonded element broke: the bond is gone
+		phys->failureMode = out.failure;
+		if (out.failure == yade_concrete::failureTension) {
+#pragma omp atomic
+			++bondsBrokenTension;
+		} else {
+#pragma omp atomic
+			++bondsBrokenShear;
+		}
+		if (RecordEvents) {
+			const Vector3r& p             = geom->contactPoint;
+			const Real      e[eventWidth] = { Real(scene->iter), scene->time, Real(I->getId1()), Real(I->getId2()), p[0], p[1], p[2], Real(out.failure), fn, fs.norm() };
+#pragma omp critical(concreteLaw2Events)
+			breakEventData.insert(breakEventData.end(), e, e + eventWidth);
+		}
+	}
+	if (TrackEnergy) {
+		if (out.slip > 0 && phys->ks > 0) scene->energy->add(Real(out.slip) * fs.norm() / phys->ks, "plastDissip", plastDissipIx, /*reset*/ false);
+	}
+	if (!out.keep) return false;
+	phys->normalForce = fn * n;
+	Vector3r m2       = Vector3r::Zero(); // bending moment of the interface on body 2
+	for (int e = 0; e < N; ++e)
+		m2 += fe[e] * xn[e];
+	if (TrackEnergy) {
+		Real eb = 0; // elastic energy of the elements: sum F_e^2 / (2 kn/N), plus the shear spring
+		for (int e = 0; e < N; ++e)
+			eb += fe[e] * fe[e];
+		eb = phys->kn > 0 ? eb * N / (2 * phys->kn) : Real(0);
+		scene->energy->add(eb + (phys->ks > 0 ? fs.squaredNorm() / (2 * phys->ks) : Real(0)), "elastPotential", elastPotentialIx, /*reset*/ true);
+	}
+	const Vector3r force = -phys->normalForce - fs;
+	const int      id1 = I->getId1(), id2 = I->getId2();
+	scene->forces.addForce(id1, force);
+	scene->forces.addForce(id2, -force);
+	scene->forces.addTorque(id1, (geom->radius1 - 0.5 * geom->penetrationDepth) * geom->normal.cross(force) - m2);
+	scene->forces.addTorque(id2, (geom->radius2 - 0.5 * geom->penetrationDepth) * geom->normal.cross(force) + m2);
+	return true;
 }
 
 void ConcreteConfinement::action()

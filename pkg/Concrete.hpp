@@ -57,6 +57,9 @@ public:
 		((Real, refPenetration, 0, , "Penetration depth (negative: gap) at which the normal force is zero. For a bond, the one at bonding, so that bonding creates no prestress; 0 for contacts that were never bonded."))
 		((int, failureMode, 0, , "0: no failure; 1: bond broken in tension (the interaction is then removed); 2: bond broken in shear (the contact goes on, frictional)."))
 		((Vector3r, rollingMoment, Vector3r::Zero(), , "Rolling-resistance option: the moment the contact applies to body 1 (body 2 gets its opposite) [N m]; zero unless :yref:`rollingFriction<Law2_ScGeom_ConcretePhys_Concrete.rollingFriction>` > 0."))
+		((int, jointMask, -1, , "Flat-joint option (:yref:`jointElements<Law2_ScGeom_ConcretePhys_Concrete.jointElements>` > 0): bit e set = interface element e still bonded; -1 before the law's first step, -2 for a contact that was never bonded (the plain law)."))
+		((Vector3r, jointAxis, Vector3r::Zero(), , "Flat-joint option: the tangent unit vector from which the interface elements are placed (rotated with the contact frame)."))
+		((Vector3r, jointRotation, Vector3r::Zero(), , "Flat-joint option: accumulated relative rotation of body 2 to body 1, tangent part (rotated with the contact frame) [rad]."))
 		,
 		createIndex();
 	);
@@ -112,6 +115,7 @@ class Law2_ScGeom_ConcretePhys_Concrete : public LawFunctor {
 public:
 	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
 	template <bool TrackEnergy, bool RecordEvents, bool Confinement, bool Rolling> bool goImpl(ScGeom* geom, ConcretePhys* phys, Interaction* I);
+	template <bool TrackEnergy, bool RecordEvents> bool goJoint(ScGeom* geom, ConcretePhys* phys, Interaction* I);
 	Real                            elasticEnergy() const;
 	long                            countBonds() const;
 	boost::python::dict             pyBreakEvents() const;
@@ -140,6 +144,9 @@ public:
 		((Real, confinementCap, INFINITY, , "Confinement option: the gain of a limit is at most this multiple of the limit itself, $F_{eff}=F+\\min(\\beta R_{min}^2\\sigma_m,\\ \\mathrm{cap}\\,F)$; ``inf``: no cap."))
 		((Real, rollingStiffness, 0, , "Rolling-resistance option (on when :yref:`rollingFriction<Law2_ScGeom_ConcretePhys_Concrete.rollingFriction>` > 0): $\\alpha_r$ of the rolling stiffness $k_r=\\alpha_r k_s R_1R_2$; the moment grows by $k_r$ times the tangent part of $(\\omega_2-\\omega_1)\\Delta t$."))
 		((Real, rollingFriction, 0, , "Rolling-resistance option (off when 0): $\\eta_r$ of the plastic limit $|M|\\le\\eta_r R_{min}\\max(F_n,0)$; only compressed contacts (bonded or not) resist rolling, a bond in tension carries no moment. A surrogate of the interlock of angular grains (Iwashita & Oda 1998)."))
+		((int, jointElements, 0, , "Flat-joint option (off when 0): every bond is a flat interface of radius :yref:`jointRadius<Law2_ScGeom_ConcretePhys_Concrete.jointRadius>` x Rmin split into this many sectors (at most 16); it carries a bending moment from the relative rotation, breaks element by element in tension (each takes tensileLimit/N), and after breaking keeps compression and friction on its elements, measured from the bond's reference (after Potyondy 2012). Replaces the rolling and confinement options (ignored with it). See ConcreteLaw.hpp jointStep."))
+		((Real, jointRadius, 1.0, , "Flat-joint option: interface radius / Rmin."))
+		((Real, jointOpenLimit, 0.5, , "Flat-joint option: a fully broken joint is removed once every element has opened by more than this x Rmin."))
 		((shared_ptr<ConcreteConfinement>, confinement, , , "The :yref:`ConcreteConfinement` engine (also in O.engines, before InteractionLoop) whose particle stresses the confinement option uses."))
 		((string, numericError, "", Attr::readonly, "Set (and the simulation stopped) when a non-finite force appeared: usually a time step above the critical one."))
 		((int, elastPotentialIx, -1, (Attr::hidden | Attr::noSave), "Index in O.energy"))

@@ -146,6 +146,88 @@ template <class Real, class Vec3> inline Real rollingStep(Vec3& m, Real fn, Real
 	return norm - lim;
 }
 
+// Flat-joint-like bond (Law2.jointElements > 0; after Potyondy 2012): a bond is a flat interface of radius
+// a = jointRadius * Rmin in the contact plane, split into N equal sectors ("elements") at the distance
+// rc = a (2/3) sin(pi/N) / (pi/N) from the centre (the sector centroid). Element e at x_e (tangent) sees the
+// normal displacement u_e = (u - u0) - theta . (x_e x n), theta the accumulated relative rotation (tangent part),
+// and carries F_e = (kn/N) u_e: the bond carries a bending moment M2 = sum F_e (x_e x n) on body 2 (-M2 on body 1),
+// of stiffness kn rc^2 / 2 for N >= 3. While bonded an element takes tension up to tensileLimit/N, past it that
+// element breaks (one at a time: the bond fails progressively); a broken element carries compression only,
+// measured from the bond's reference (the interface keeps its geometry: a crack closes where it opened, the
+// lumped interlock of FJM), so a broken joint still resists rolling by its compressed elements. Shear:
+// |Fs| <= (n_bonded / N) cohesionLimit + tan(mu) sum max(F_e, 0); exceeding it breaks every remaining element
+// (shear failure) and cuts Fs to the frictional limit. A fully broken joint is removed once it opens by more
+// than openLimit (no element touches within it).
+constexpr int maxJointElements = 16;
+template <class Real> inline Real jointCentroidRadius(int N, Real a)
+{
+	const Real pi = Real(3.14159265358979323846);
+	const Real h  = pi / Real(N); // half-angle of a sector
+	return a * Real(2) / Real(3) * std::sin(h) / h;
+}
+struct JointOutcome {
+	bool   keep;        // false: a fully broken joint opened beyond openLimit: remove the interaction
+	int    failure;     // FailureMode when the last bonded element broke this step (the bond is gone), else failureNone
+	int    brokeNow;    // elements broken this step (tension or shear)
+	double slip;        // as Outcome::slip
+};
+// mask: bit e set = element e bonded (updated); un = u - u0; d[e] = theta . (x_e x n); Fe[e] out: element forces
+// (compressive > 0, after breaks); fn out: their sum. fs: trial shear force, cut in place.
+template <class Real, class Vec3>
+inline JointOutcome jointStep(unsigned& mask, int N, Real un, const Real* d, Real kn, Real tensileLimit, Real cohesionLimit, Real tanFriction,
+                              Real openLimit, Vec3& fs, Real* Fe, Real& fn)
+{
+	JointOutcome out { true, failureNone, 0, 0. };
+	const bool   wasBonded = mask != 0;
+	const Real   ke = kn / Real(N), te = tensileLimit / Real(N);
+	fn              = 0;
+	Real fcomp      = 0; // sum of compressive element forces (friction)
+	bool opened     = true;
+	for (int e = 0; e < N; ++e) {
+		Real f = ke * (un - d[e]);
+		if (mask & (1u << e)) {
+			if (f < -te) { // this element breaks in tension
+				mask &= ~(1u << e);
+				++out.brokeNow;
+				if (mask == 0) out.failure = failureTension;
+				f = 0;
+			}
+		} else if (f < 0)
+			f = 0;
+		if (f > 0 || (mask & (1u << e))) opened = false;
+		if (f > 0) fcomp += f;
+		Fe[e] = f;
+		fn += f;
+	}
+	int nb = 0;
+	for (int e = 0; e < N; ++e)
+		nb += (mask >> e) & 1u;
+	const Real fs2 = fs.squaredNorm();
+	Real       lim = Real(nb) / Real(N) * cohesionLimit + tanFriction * fcomp;
+	if (fs2 > lim * lim) {
+		if (mask) {
+			out.brokeNow += nb;
+			mask        = 0;
+			out.failure = failureShear;
+			lim         = tanFriction * fcomp;
+		}
+		if (fs2 > lim * lim) {
+			const Real norm = std::sqrt(fs2);
+			out.slip        = double(norm - lim);
+			fs *= lim / norm;
+		}
+	}
+	if (wasBonded && mask != 0) out.failure = failureNone;
+	if (mask == 0 && opened) {
+		// every element open: remove once the interface has opened by more than openLimit everywhere
+		Real dmin = d[0];
+		for (int e = 1; e < N; ++e)
+			dmin = d[e] < dmin ? d[e] : dmin;
+		if (un - dmin < -openLimit) out.keep = false; // the least open element's gap un - d_e is below -openLimit
+	}
+	return out;
+}
+
 // Strength scatter: a bond's limits times a Weibull factor of modulus m and mean 1, drawn from a hash of the
 // pair's ids and a seed, so that it is the same whatever the thread, the order of creation or a reload.
 inline unsigned long long splitmix64(unsigned long long x)

@@ -1,6 +1,7 @@
 // Unit tests of the pure law (pkg/ConcreteLaw.hpp) against hand-computed values of the paper's equations.
 #include "ConcreteLaw.hpp"
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 #include <cmath>
 #include <limits>
@@ -221,4 +222,123 @@ TEST(Rolling, MomentCutToEtaRFn)
 	rollingStep(m, -5.0, 0.5, 1e-3);
 	EXPECT_EQ(m.squaredNorm(), 0.0);
 	EXPECT_EQ(rollingLimit(0.5, 1e-3, -5.0), 0.0);
+}
+
+// ---- flat-joint-like bond (jointStep) ------------------------------------------------------------------------
+namespace {
+// elements of a joint of N sectors, radius a, frame t1 = x, t2 = y, n = z: d_e = theta . (x_e x n)
+void jointD(int N, double a, const V& theta, double* d, V* xn)
+{
+	const double rc = jointCentroidRadius(N, a);
+	for (int e = 0; e < N; ++e) {
+		const double phi = (e + 0.5) * 2 * M_PI / N;
+		xn[e]            = V(rc * std::cos(phi), rc * std::sin(phi), 0).cross(V(0, 0, 1));
+		d[e]             = theta.dot(xn[e]);
+	}
+}
+}
+
+TEST(Joint, SectorCentroid)
+{
+	// centroid of a quarter disc: (4a/3pi, 4a/3pi) from the centre: 4 sqrt(2) a / (3 pi)
+	EXPECT_NEAR(jointCentroidRadius(4, 1.0), 4 * std::sqrt(2.0) / (3 * M_PI), 1e-14);
+	// a half disc: 4a/(3 pi)
+	EXPECT_NEAR(jointCentroidRadius(2, 1.0), 4 / (3 * M_PI), 1e-14);
+}
+
+TEST(Joint, UniformCompressionIsTheLinearContact)
+{
+	// no rotation: every element the same, the total kn (u - u0) as the plain law; no moment
+	double d[8], fe[8], fn;
+	V      xn[8];
+	jointD(8, 1e-3, V::Zero(), d, xn);
+	unsigned mask = 0xFF;
+	V        fs(0, 0, 0);
+	auto     out = jointStep(mask, 8, 1e-6, d, 5e7, 10.0, 10.0, 0.5, 1e-3, fs, fe, fn);
+	EXPECT_NEAR(fn, 5e7 * 1e-6, 1e-12);
+	V m = V::Zero();
+	for (int e = 0; e < 8; ++e)
+		m += fe[e] * xn[e];
+	EXPECT_NEAR(m.norm(), 0.0, 1e-15);
+	EXPECT_EQ(mask, 0xFFu);
+	EXPECT_TRUE(out.keep);
+	EXPECT_EQ(out.failure, failureNone);
+}
+
+TEST(Joint, BendingStiffnessIsKnRc2Over2)
+{
+	// a small rotation theta about t1 (x): M = -kn rc^2 / 2 theta (N >= 3), restoring; no net normal force
+	const int    N = 4;
+	const double a = 1e-3, kn = 5e7, th = 1e-5, rc = jointCentroidRadius(N, a);
+	double       d[4], fe[4], fn;
+	V            xn[4];
+	jointD(N, a, V(th, 0, 0), d, xn);
+	unsigned mask = 0xF;
+	V        fs(0, 0, 0);
+	jointStep(mask, N, 0.0, d, kn, 1e3, 1e3, 0.5, 1e-3, fs, fe, fn);
+	V m = V::Zero();
+	for (int e = 0; e < N; ++e)
+		m += fe[e] * xn[e];
+	EXPECT_NEAR(fn, 0.0, 1e-12);
+	EXPECT_NEAR(m[0], -kn * rc * rc / 2 * th, 1e-12 * kn * rc * rc * th);
+	EXPECT_NEAR(m[1], 0.0, 1e-18);
+}
+
+TEST(Joint, BreaksElementByElementAndKeepsCompression)
+{
+	// bending with a little tension: the elements on the opened side break first (each takes T/N), the
+	// others stay bonded; the bond is not gone until the last one breaks
+	const int    N = 4;
+	const double a = 1e-3, kn = 4e7, T = 4.0; // element limit 1 N
+	double       d[4], fe[4], fn;
+	V            xn[4];
+	// rotation about y: x_e x n = (y_e, -x_e, 0), d_e = -theta x_e, u_e = theta x_e: the elements at x < 0 open
+	const double rc = jointCentroidRadius(N, a), xe = rc / std::sqrt(2.0);
+	const double th = 1.5 / (kn / N) / xe; // the elements at x = -xe see u_e = -1.5 N / ke: beyond their limit of 1 N
+	jointD(N, a, V(0, th, 0), d, xn);
+	unsigned mask = 0xF;
+	V        fs(0, 0, 0);
+	auto     out = jointStep(mask, N, 0.0, d, kn, T, 10.0, 0.5, 1e-3, fs, fe, fn);
+	int      nb  = __builtin_popcount(mask);
+	EXPECT_EQ(nb, 2);
+	EXPECT_EQ(out.brokeNow, 2);
+	EXPECT_EQ(out.failure, failureNone); // partially broken: still a bond
+	for (int e = 0; e < N; ++e) {
+		if (!(mask & (1u << e))) EXPECT_EQ(fe[e], 0.0); // broken elements: no tension
+		else
+			EXPECT_NEAR(fe[e], 1.5, 1e-9); // the compressed side
+	}
+	EXPECT_NEAR(fn, 3.0, 1e-9);
+	// a pull now breaks the remaining two (tension 1.5 N > 1 N each): the bond is gone, in tension
+	jointD(N, a, V::Zero(), d, xn);
+	out = jointStep(mask, N, -1.5 / (kn / N), d, kn, T, 10.0, 0.5, 1e-3, fs, fe, fn);
+	EXPECT_EQ(mask, 0u);
+	EXPECT_EQ(out.failure, failureTension);
+	EXPECT_EQ(fn, 0.0);
+	EXPECT_TRUE(out.keep); // open by less than openLimit: the interface stays
+	// closing again: compression from the bond's reference, no tension
+	out = jointStep(mask, N, 2e-8, d, kn, T, 10.0, 0.5, 1e-3, fs, fe, fn);
+	EXPECT_NEAR(fn, kn * 2e-8, 1e-12);
+	EXPECT_EQ(out.failure, failureNone);
+	// opened beyond openLimit: removed
+	out = jointStep(mask, N, -2e-3, d, kn, T, 10.0, 0.5, 1e-3, fs, fe, fn);
+	EXPECT_FALSE(out.keep);
+}
+
+TEST(Joint, ShearLimitScalesWithBondedShareThenFriction)
+{
+	// 2 of 4 elements bonded: cohesion share C/2; over it every element breaks (shear), Fs cut to tan(mu) Fn
+	const int N = 4;
+	double    d[4] = { 0, 0, 0, 0 }, fe[4], fn;
+	unsigned  mask = 0x3;
+	V         fs(4.9, 0, 0); // C = 8: limit 4 + 0.5 * Fn(2 N) = 5
+	auto      out = jointStep(mask, N, 2.0 / 1e6, d, 1e6, 100.0, 8.0, 0.5, 1e-3, fs, fe, fn);
+	EXPECT_EQ(mask, 0x3u);
+	EXPECT_NEAR(fs[0], 4.9, 1e-12);
+	fs  = V(5.2, 0, 0);
+	out = jointStep(mask, N, 2.0 / 1e6, d, 1e6, 100.0, 8.0, 0.5, 1e-3, fs, fe, fn);
+	EXPECT_EQ(mask, 0u);
+	EXPECT_EQ(out.failure, failureShear);
+	EXPECT_EQ(out.brokeNow, 2);
+	EXPECT_NEAR(fs.norm(), 0.5 * 2.0, 1e-9);
 }

@@ -115,13 +115,15 @@ LAW_OPTIONS = {
     "weibull_modulus": ("Ip2_ConcreteMat_ConcreteMat_ConcretePhys", "weibullModulus"),  # 0: no scatter; weibullSeed = seed
     "rolling_friction": ("Law2_ScGeom_ConcretePhys_Concrete", "rollingFriction"),  # eta_r; 0: no rolling resistance
     "rolling_stiffness": ("Law2_ScGeom_ConcretePhys_Concrete", "rollingStiffness"),  # alpha_r, kr = alpha_r ks R1 R2
+    "joint_elements": ("Law2_ScGeom_ConcretePhys_Concrete", "jointElements"),  # flat-joint-like bond: N sectors (0: off)
+    "joint_radius": ("Law2_ScGeom_ConcretePhys_Concrete", "jointRadius"),  # interface radius / Rmin
 }
 
 
 def law_options_on(p):
     """The law options of p that are switched on (field -> value)."""
     return {k: getattr(p, k) for k in LAW_OPTIONS
-            if k not in ("rolling_stiffness",) and getattr(p, k) not in (None, False, 0, 0.0)}
+            if k not in ("rolling_stiffness", "joint_radius") and getattr(p, k) not in (None, False, 0, 0.0)}
 
 
 # particle shapes (Params.clump; specimen.clump_template): members on a line (2), a triangle (3), a tetrahedron (4)
@@ -157,6 +159,8 @@ class Params:
     weibull_modulus: float = 0.0
     rolling_friction: float = 0.0
     rolling_stiffness: float = 1.0
+    joint_elements: int = 0  # flat-joint-like bond (Law2.jointElements): 0 off, else 1-16 interface sectors
+    joint_radius: float = 1.0  # its interface radius / Rmin (Law2.jointRadius)
     # specimen: give n, or diameter; radius is the sphere radius (mean, with size_spread)
     n: int = None
     radius: float = 2e-3
@@ -167,6 +171,7 @@ class Params:
     bond_range: float = 1.5  # interactionDetectionFactor at bonding
     clump: str = None  # particle shape (issue 10): None = spheres; a CLUMP_TEMPLATES name = each particle a rigid clump of that many spheres
     clump_overlap: float = 0.5  # 1 - (centre distance of neighbour members) / (2 member radius); 0: touching members
+    dense_packing: bool = False  # grow the packing slowly towards random close packing (specimen.DENSE); reports its solid fraction
     # loading
     strain_rate: float = 0.5  # 1/s: platen closing speed / (H or D)
     damping: float = 0.4  # NewtonIntegrator.damping = alpha of the paper's eq. (9)
@@ -270,6 +275,12 @@ def _validate(p):
     _positive(p, ["confinement_factor", "weibull_modulus", "rolling_friction", "rolling_stiffness"], allow_zero=True)
     if p.confinement_cap is not None:
         _positive(p, ["confinement_cap"], allow_zero=True)
+    if not isinstance(p.joint_elements, int) or isinstance(p.joint_elements, bool) or not 0 <= p.joint_elements <= 16:
+        raise ParamError(f"joint_elements ({cli_flag('joint_elements')}) must be an integer in [0, 16] (0: off), got {p.joint_elements!r}")
+    _positive(p, ["joint_radius"])
+    if p.joint_elements and (p.rolling_friction > 0 or p.confinement_factor > 0):
+        raise ParamError(f"joint_elements ({cli_flag('joint_elements')}) replaces the rolling and confinement options: "
+                         "do not combine it with rolling_friction or confinement_factor")
     if not isinstance(p.confinement_signed, bool):
         raise ParamError(f"confinement_signed ({cli_flag('confinement_signed')}) must be true or false, got {p.confinement_signed!r}")
     if p.law != "concrete" and law_options_on(p):
@@ -306,6 +317,8 @@ def _validate(p):
     if p.clump is not None and p.clump not in CLUMP_TEMPLATES:
         raise ParamError(f"clump ({cli_flag('clump')}) must be one of {', '.join(CLUMP_TEMPLATES)} (or None: spheres), got {p.clump!r}")
     _positive(p, ["clump_overlap"], allow_zero=True)
+    if not isinstance(p.dense_packing, bool):
+        raise ParamError(f"dense_packing ({cli_flag('dense_packing')}) must be true or false, got {p.dense_packing!r}")
     if not p.clump_overlap < 0.95:
         raise ParamError(f"clump_overlap ({cli_flag('clump_overlap')}) must be in [0, 0.95), got {p.clump_overlap!r}")
 

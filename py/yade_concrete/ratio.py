@@ -57,6 +57,14 @@ CANDIDATES = {
                                         "weibull_modulus": 1.0},
     "conf1.0-signed-roll0.3-weibull1": {"confinement_factor": 1.0, "confinement_signed": True, "rolling_friction": 0.3, "rolling_stiffness": 1.0,
                                         "weibull_modulus": 1.0},
+    # particle shape (session 2): each particle a rigid clump of overlapping spheres, same volume (params.clump)
+    "dimer0.5": {"clump": "dimer", "clump_overlap": 0.5},
+    "trimer0.5": {"clump": "trimer", "clump_overlap": 0.5},
+    "tetra0.5": {"clump": "tetra", "clump_overlap": 0.5},
+    "dimer0.5-weibull1": {"clump": "dimer", "clump_overlap": 0.5, "weibull_modulus": 1.0},
+    "tetra0.5-weibull1": {"clump": "tetra", "clump_overlap": 0.5, "weibull_modulus": 1.0},
+    # packing density (session 2): a slower growth towards random close packing (params.dense_packing)
+    "dense": {"dense_packing": True},
 }
 
 
@@ -68,7 +76,7 @@ def run_path(cand, test, n, seed, pf, results=RESULTS):
     return os.path.join(results, run_name(cand, test, n, seed, pf) + ".json")
 
 
-def run(cand, test, n=800, seed=1, platen_friction=30.0, options=None, results=RESULTS, force=False, timeout=900):
+def run(cand, test, n=800, seed=1, platen_friction=30.0, options=None, results=RESULTS, force=False, timeout=3600):
     """One run in a fresh process; returns its result dict (read from the JSON if it exists already)."""
     path = run_path(cand, test, n, seed, platen_friction, results)
     if os.path.isfile(path) and not force:
@@ -80,7 +88,8 @@ def run(cand, test, n=800, seed=1, platen_friction=30.0, options=None, results=R
     code = ("import sys, json; sys.path.insert(0, %r); from yade_concrete import boot; boot.boot(); "
             "from yade_concrete import ratio; ratio._worker(json.loads(sys.argv[1]))" % os.path.join(REPO, "py"))
     t0 = time.time()
-    r = subprocess.run(["/usr/bin/python3", "-c", code, json.dumps(job)], capture_output=True, text=True, timeout=timeout)
+    env = dict(os.environ, OMP_NUM_THREADS="1")  # one thread: the machine is shared (and runs are reproducible)
+    r = subprocess.run(["/usr/bin/python3", "-c", code, json.dumps(job)], capture_output=True, text=True, timeout=timeout, env=env)
     if r.returncode != 0 or not os.path.isfile(path):
         raise RuntimeError(f"run {run_name(cand, test, n, seed, platen_friction)} failed ({r.returncode}): {r.stderr[-3000:]}")
     with open(path) as f:
@@ -232,6 +241,8 @@ def table_rows(runs):
                          platen_kn=c0["platen_kn_median"], bond_kn=c0["bond_kn_median"],
                          fc=_ms(fc), ft=_ms(ft), ratio=_ms([a / b for a, b in zip(fc, ft)]), E=_ms([C[s]["E_GPa"] for s in seeds]),
                          Z=_ms([C[s]["coordination"] for s in seeds]),
+                         phi=_ms([1 - C[s]["porosity"] for s in seeds]),
+                         spp=C[seeds[0]].get("spheres_per_particle", 1.0), bpp=_ms([C[s].get("bonds_per_particle", C[s]["coordination"]) for s in seeds]),
                          steps=(_ms([C[s]["steps"] for s in seeds])[0], _ms([B[s]["steps"] for s in seeds])[0]),
                          wall=(_ms([C[s]["wall_s"] for s in seeds])[0], _ms([B[s]["wall_s"] for s in seeds])[0]),
                          failed=ok, failed_c=all(C[s]["failed"] for s in seeds), failed_b=all(B[s]["failed"] for s in seeds), drop=(_ms([_drop(C[s]) for s in seeds])[0], _ms([_drop(B[s]) for s in seeds])[0]), stops=sorted({C[s]["stop_reason"] for s in seeds} | {B[s]["stop_reason"] for s in seeds}),
@@ -241,12 +252,12 @@ def table_rows(runs):
 
 def markdown_table(rows):
     head = ("| candidate | options | N | seeds | platen friction [deg] / E [GPa] / median kn platen : bond | fc' [MPa] | ft [MPa] | fc'/ft | "
-            "E [GPa] | bonds/sphere | steps C / B | wall [s] C / B | lowest post-peak stress / peak C / B | post-peak drop in both |\n|" + "---|" * 15)
+            "E [GPa] | bonds/sphere (per particle; spheres per particle) | solid fraction C | steps C / B | wall [s] C / B | lowest post-peak stress / peak C / B | post-peak drop in both |\n|" + "---|" * 16)
     out = [head]
     for r in rows:
         kn = f"{r['platen_kn'] / r['bond_kn']:.2f}" if np.isfinite(r["platen_kn"]) else "-"
         out.append(f"| {r['candidate']} | {_opts_text(r['options'])} | {r['n']} | {len(r['seeds'])} | {r['platen_friction']:g}{'' if r['platen_friction_b'] == r['platen_friction'] else ' (B: %g)' % r['platen_friction_b']} / {r['platen_young'] / 1e9:g} / {kn} | "
-                   f"{_fmt(*r['fc'], 1)}{'' if r['failed_c'] else ' (no failure: not a strength)'} | {_fmt(*r['ft'], 2)}{'' if r['failed_b'] else ' (no failure)'} | {_fmt(*r['ratio'], 1)} | {_fmt(*r['E'], 1)} | {r['Z'][0]:.1f} | "
+                   f"{_fmt(*r['fc'], 1)}{'' if r['failed_c'] else ' (no failure: not a strength)'} | {_fmt(*r['ft'], 2)}{'' if r['failed_b'] else ' (no failure)'} | {_fmt(*r['ratio'], 1)} | {_fmt(*r['E'], 1)} | {r['Z'][0]:.1f}{'' if r['spp'] == 1 else ' (%.1f; %g)' % (r['bpp'][0], r['spp'])} | {r['phi'][0]:.3f} | "
                    f"{r['steps'][0]:.0f} / {r['steps'][1]:.0f} | {r['wall'][0]:.0f} / {r['wall'][1]:.0f} | {r['drop'][0]:.2f} / {r['drop'][1]:.2f} | "
                    f"{'yes' if r['failed'] else 'NO: ' + '; '.join(s for s in r['stops'] if not s.startswith('stress fell'))} |")
     return "\n".join(out)
@@ -285,6 +296,9 @@ PLAN = [
     (["conf0.8-signed-roll0.3-weibull1", "conf1.0-signed-roll0.3-weibull1"], 800, [1], [30.0, 0.0]),
     (["plain", "conf1.0-signed-weibull1"], 2000, [1, 2, 3], [30.0, 0.0]),
     (["plain", "conf1.0-signed-weibull1"], 10000, [1], [30.0]),
+    # session 2: particle shape (clumps), screened at N 800, one seed, both platens
+    (["dimer0.5", "tetra0.5", "trimer0.5"], 800, [1], [30.0, 0.0]),
+    (["dense"], 800, [1], [30.0, 0.0]),
 ]
 
 

@@ -66,7 +66,12 @@ class LabTest:
         pmat = O.materials.append(w.FrictMat(**P.platen_mat_kw(p), label="platen"))
         x, y, z, r = (np.asarray(pk[k], float) for k in ("x", "y", "z", "r"))
         grey = (0.7, 0.7, 0.7)
-        self.ids = np.array([O.bodies.append(utils.sphere((x[i], y[i], z[i]), r[i], material=mat, color=grey)) for i in range(len(r))])
+        self.clump_ids = None
+        if "clump" in pk:  # particle shape (Params.clump): the packing's rows are clump members; members of one clump never interact
+            self.ids, self.clump_ids = specimen.append_clumps(np.stack([x, y, z], axis=1), r, np.asarray(pk["clump"]), mat, grey,
+                                                              4.0 / 3.0 * math.pi * np.asarray(pk["r_particle"], float) ** 3)
+        else:
+            self.ids = np.array([O.bodies.append(utils.sphere((x[i], y[i], z[i]), r[i], material=mat, color=grey)) for i in range(len(r))])
         c = z if self.axis == 2 else y
         lo, hi = float(np.min(c - r)), float(np.max(c + r))
         self.L0 = hi - lo  # initial loaded length between the platens
@@ -97,6 +102,8 @@ class LabTest:
                 ip2.weibullModulus, ip2.weibullSeed = float(p.weibull_modulus), int(p.seed)
             if p.rolling_friction > 0:
                 law.rollingFriction, law.rollingStiffness = float(p.rolling_friction), float(p.rolling_stiffness)
+            if p.joint_elements > 0:
+                law.jointElements, law.jointRadius = int(p.joint_elements), float(p.joint_radius)
             if p.confinement_factor > 0:
                 self.confinement = w.ConcreteConfinement(signedStress=bool(p.confinement_signed), label="confinement")
                 law.confinement, law.confinementFactor = self.confinement, float(p.confinement_factor)
@@ -119,7 +126,7 @@ class LabTest:
         O.step()
         self.bo1.aabbEnlargeFactor = 1.0
         ig2.interactionDetectionFactor = 1.0
-        for i in self.ids:
+        for i in self.ids if self.clump_ids is None else np.concatenate([self.ids, self.clump_ids]):
             b = O.bodies[int(i)]
             b.state.vel = (0, 0, 0)
             b.state.angVel = (0, 0, 0)
@@ -358,6 +365,9 @@ class LabTest:
                  dt=O.dt, strain_rate=p.strain_rate, stop_reason=self.stop_reason,
                  bonds_initial=int(len(self.pairs)), porosity=float(self.pk["porosity"]), coordination=self.coordination,
                  yade_version=yade.config.version, seed=p.seed)
+        if self.clump_ids is not None:  # particles = clumps; n_particles, coordination count their member spheres
+            s.update(clump=p.clump, clump_overlap=p.clump_overlap, n_clumps=int(len(self.clump_ids)),
+                     spheres_per_particle=len(self.ids) / len(self.clump_ids), bonds_per_particle=2.0 * len(self.pairs) / len(self.clump_ids))
         bt, bs = self.broken_by_mode()
         s.update(bonds_broken=bt + bs, bonds_broken_tension=bt, bonds_broken_shear=bs)
         s["E_voigt_GPa"] = measure.voigt_modulus(self.bond_kn, self.bond_l2, self.volume, p.poisson) / 1e9

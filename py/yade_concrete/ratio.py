@@ -63,8 +63,16 @@ CANDIDATES = {
     "tetra0.5": {"clump": "tetra", "clump_overlap": 0.5},
     "dimer0.5-weibull1": {"clump": "dimer", "clump_overlap": 0.5, "weibull_modulus": 1.0},
     "tetra0.5-weibull1": {"clump": "tetra", "clump_overlap": 0.5, "weibull_modulus": 1.0},
+    "dimer0.5-conf1.0-signed-weibull1": {"clump": "dimer", "clump_overlap": 0.5, "confinement_factor": 1.0, "confinement_signed": True,
+                                         "weibull_modulus": 1.0},
     # packing density (session 2): a slower growth towards random close packing (params.dense_packing)
     "dense": {"dense_packing": True},
+    # flat-joint-like bonds (session 2): N-sector interfaces carrying moment, breaking element by element, keeping
+    # compression and friction after breaking (params.joint_elements, Law2.jointElements)
+    "joint4": {"joint_elements": 4, "joint_radius": 1.0},
+    "joint8": {"joint_elements": 8, "joint_radius": 1.0},
+    "joint4-r0.5": {"joint_elements": 4, "joint_radius": 0.5},
+    "joint4-weibull1": {"joint_elements": 4, "joint_radius": 1.0, "weibull_modulus": 1.0},
 }
 
 
@@ -297,8 +305,10 @@ PLAN = [
     (["plain", "conf1.0-signed-weibull1"], 2000, [1, 2, 3], [30.0, 0.0]),
     (["plain", "conf1.0-signed-weibull1"], 10000, [1], [30.0]),
     # session 2: particle shape (clumps), screened at N 800, one seed, both platens
-    (["dimer0.5", "tetra0.5", "trimer0.5"], 800, [1], [30.0, 0.0]),
-    (["dense"], 800, [1], [30.0, 0.0]),
+    (["dimer0.5"], 800, [1], [30.0, 0.0]),
+    (["joint4", "dense", "dimer0.5-conf1.0-signed-weibull1", "spread0.3"], 800, [1], [30.0, 0.0]),
+    (["dimer0.5"], 2000, [1, 2, 3], [30.0, 0.0]),
+    (["tetra0.5"], 800, [1], [30.0, 0.0]),
 ]
 
 
@@ -399,7 +409,7 @@ kept as plain__brazilian__n800__s1__pf0.json; 5 and 30 deg give the same ft with
 From `Law2.breakEvents()` of each run (`ratio.events_summary`): share of all bonds broken before the peak,
 mode, orientation (abs cos of the bond to the load axis: 0 = perpendicular to the load; an isotropic set
 gives a mean of 0.5 and 50 % below 0.5), position.
-""", events_table(rows, {"plain", "weibull1", "roll1.0", "conf1.0-signed", best}), """
+""", events_table(rows, {"plain", "weibull1", "roll1.0", "conf1.0-signed", best, "dimer0.5", "tetra0.5", "joint4", "dense"}), """
 
 ## Cost
 """, bench_table(results), """
@@ -408,6 +418,7 @@ From the study runs themselves (wall times on the shared machine, noisy: read th
 per-step cost):
 """, cost_table(rows), "\n"]
     txt.append(conclusions(rows, best))
+    txt.append(session2(rows))
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "w") as f:
         f.write("".join(txt))
@@ -527,6 +538,124 @@ calibration, T scaled down) the step count is the plain law's, and the cost per 
 Wall times are from a machine shared with other jobs.
 """]
     return "".join(s)
+
+
+NEW2 = ["dimer0.5", "tetra0.5", "trimer0.5", "joint4", "dense", "spread0.3", "dimer0.5-conf1.0-signed-weibull1"]
+
+
+def session2(rows):
+    """Particle shape, packing density, flat-joint bonds (session 2): figures read from the rows ('?' = not run)."""
+    def r_(c, n=800, pf=30.0):
+        return _row(rows, c, n, pf)
+
+    def v(c, key, n=800, pf=30.0, k=0, nd=1):
+        r = r_(c, n, pf)
+        if r is None:
+            return "?"
+        x = r[key][k] if isinstance(r[key], tuple) else r[key]
+        return f"{x:.{nd}f}"
+
+    def ch(c, key, n=800, pf=30.0, base="plain"):
+        a, b = r_(c, n, pf), r_(base, n, pf)
+        return "?" if not (a and b) else f"{100 * (a[key][0] / b[key][0] - 1):+.0f}%"
+
+    def pfch(c, n=800):
+        a, b = r_(c, n, 30.0), r_(c, n, 0.0)
+        return "?" if not (a and b) else f"{100 * (b['fc'][0] / a['fc'][0] - 1):+.0f}%"
+
+    def ev(c, test, key, n=800, pf=30.0, scale=100, nd=0):
+        r = r_(c, n, pf)
+        if r is None:
+            return "?"
+        e = [x.get("pre_peak", {}) for x in (r["ev_c"] if test == "c" else r["ev_b"])]
+        e = [x[key] for x in e if key in x]
+        return "?" if not e else f"{scale * float(np.mean(e)):.{nd}f}"
+
+    def cost(c, n=800, pf=30.0, k=0):
+        a, b = r_(c, n, pf), r_("plain", n, pf)
+        return "?" if not (a and b) else f"{a['wall'][k] / b['wall'][k]:.1f}x"
+
+    d2, d2f, p2, p2f = r_("dimer0.5", 2000, 30.0), r_("dimer0.5", 2000, 0.0), r_("plain", 2000, 30.0), r_("plain", 2000, 0.0)
+    f = lambda r, k, nd=1: _fmt(*r[k], nd) if r else "?"  # noqa: E731
+    out = [f"""
+## Session 2: particle shape, packing density, flat-joint bonds
+
+Options (all off by default; each measured by the plan rows of `ratio.PLAN`, N 800 seed 1 both platens first):
+- `clump` (params; `dimer`, `trimer`, `tetra`) with `clump_overlap` (1 - centre distance / member diameter, 0.5 here):
+  each particle is a rigid YADE clump of 2 / 3 / 4 equal overlapping spheres on a segment / triangle / tetrahedron,
+  random orientation (seeded), the union's volume that of the sphere it replaces (member radius 0.84 / 0.77 / 0.72 R at
+  overlap 0.5; the clump's mass set to density x that volume). The clumps are placed at a third of their size and grown
+  jammed in the container exactly like the spheres (specimen.py), so the ends are flat and no two clumps overlap beyond
+  jamming; members of one clump never interact, and bonds join members of different clumps by the same rule (T, C x
+  Rmin^2 per member pair). "bonds/sphere" counts member spheres; in brackets the bonds per particle and the spheres per
+  particle.
+- `dense_packing`: the same frictionless growth, 5 x slower (0.2 % per 20 steps, 0.02 % near jamming) and less damped
+  (0.3), towards random close packing; `size_spread` 0.3 (radii uniform in R(1 +- 0.3)), a polydisperse packing.
+- `joint_elements` N, `joint_radius` (Law2.jointElements, jointRadius; pkg/ConcreteLaw.hpp jointStep): a
+  flat-joint-like bond, after Potyondy (2012): every bond is a disc of radius jointRadius x Rmin in the contact plane
+  split into N sectors; an element's normal force is kn/N times the normal displacement at its centroid, which
+  includes the relative rotation, so the bond carries a bending moment (stiffness kn rc^2/2); each element breaks
+  alone when its tension passes T Rmin^2 / N (the bond fails progressively); the shear limit is (bonded share) x C
+  Rmin^2 + tan(mu) x (compressive element forces), past it the remaining elements break; a broken element keeps
+  compression from the bond's reference, so a broken joint still interlocks, resists rolling and carries friction
+  where it was, until it opens by 0.5 Rmin.
+
+**Particle shape.** Dimers: fc' {v('dimer0.5', 'fc')} MPa ({ch('dimer0.5', 'fc')} over plain), ft {v('dimer0.5', 'ft', nd=2)}
+({ch('dimer0.5', 'ft')}), fc'/ft {v('dimer0.5', 'ratio')} against frictional platens (plain {v('plain', 'ratio')});
+tetrahedral clumps: fc' {v('tetra0.5', 'fc')} ({ch('tetra0.5', 'fc')}), ft {v('tetra0.5', 'ft', nd=2)} ({ch('tetra0.5', 'ft')}),
+fc'/ft {v('tetra0.5', 'ratio')}. Shape raises both strengths by about the same factor, so the ratio does not move.
+The clumps pack denser (solid fraction {v('dimer0.5', 'phi', nd=3)} and {v('tetra0.5', 'phi', nd=3)} against {v('plain', 'phi', nd=3)})
+and carry {v('dimer0.5', 'bpp')} and {v('tetra0.5', 'bpp')} bonds per particle against {v('plain', 'Z')}: a crack has to cut more
+bonds per unit area in both tests. The break events say why the ratio stays: before the compressive peak
+{ev('dimer0.5', 'c', 'frac_of_bonds')} % (dimers) and {ev('tetra0.5', 'c', 'frac_of_bonds')} % (tetra) of the bonds break,
+{ev('dimer0.5', 'c', 'frac_tension')} % and {ev('tetra0.5', 'c', 'frac_tension')} % of them in tension, perpendicular to the load
+(mean abs cos {ev('dimer0.5', 'c', 'mean_cos_load', scale=1, nd=2)}, {ev('tetra0.5', 'c', 'mean_cos_load', scale=1, nd=2)}),
+all through the specimen: the same axial micro-cracking by wedging as the spheres' (plain: {ev('plain', 'c', 'frac_tension')} %,
+{ev('plain', 'c', 'mean_cos_load', scale=1, nd=2)}); the splitting test is again one tensile crack on the loaded plane
+({ev('dimer0.5', 'b', 'frac_central_third')} % of the pre-peak breaks in the central band, {ev('dimer0.5', 'b', 'frac_tension')} % tension).
+Interlocking of the shapes acts only on broken material, after the bonds have decided the peak. What shape does
+change is the platen dependence: dimers lose {pfch('dimer0.5')} of fc' against frictionless platens, the spheres
+{pfch('plain')}; fc'/ft frictionless {v('dimer0.5', 'ratio', pf=0.0)} against {v('plain', 'ratio', pf=0.0)}. At N 2000 (3 seeds) dimers give
+fc' {f(d2, 'fc')} MPa, ft {f(d2, 'ft', 2)} MPa, fc'/ft {f(d2, 'ratio')} against frictional platens and
+fc' {f(d2f, 'fc')}, fc'/ft {f(d2f, 'ratio')} against frictionless ones (plain: {f(p2, 'ratio')} and {f(p2f, 'ratio')});
+E {f(d2, 'E')} GPa at the same young, i.e. the young of a grade must be set about {v('dimer0.5', 'E', n=2000) if d2 else '?'} / 25 times lower
+for dimers (E scales with young, the strengths do not). Cost: twice the spheres ({v('dimer0.5', 'spp', nd=0) if r_('dimer0.5') else '?'} per
+particle) and {v('dimer0.5', 'bpp')} / {v('plain', 'Z')} times the bonds, a smaller step (member radius), wall per compression
+test {cost('dimer0.5')} the plain law's at N 800 (tetra {cost('tetra0.5')}): beyond the 3x budget for tetra.
+Combined with the best model of session 1 (dimer0.5-conf1.0-signed-weibull1): fc'/ft {v('dimer0.5-conf1.0-signed-weibull1', 'ratio')}
+frictional, {v('dimer0.5-conf1.0-signed-weibull1', 'ratio', pf=0.0)} frictionless (spheres: {v('conf1.0-signed-weibull1', 'ratio')},
+{v('conf1.0-signed-weibull1', 'ratio', pf=0.0)}).
+
+**Packing density.** Our frictionless growth already reaches a solid fraction of ~0.61 in the core of the specimen
+(points more than 3R from every face; 0.57-0.58 over the whole specimen, the difference is wall layering at the
+flat ends and the lateral surface). The 5 x slower growth (`dense`) adds {v('dense', 'phi', nd=3)} against {v('plain', 'phi', nd=3)}
+(core 0.614 against 0.610, measured on the cached packings), and changes nothing that matters: fc' {v('dense', 'fc')}
+({ch('dense', 'fc')}), ft {v('dense', 'ft', nd=2)} ({ch('dense', 'ft')}), fc'/ft {v('dense', 'ratio')} / {v('dense', 'ratio', pf=0.0)}
+(frictional / frictionless). A size spread of 0.3 packs to {v('spread0.3', 'phi', nd=3)}: fc'/ft {v('spread0.3', 'ratio')} /
+{v('spread0.3', 'ratio', pf=0.0)}. Density proper cannot go much further in this container (random close packing of
+equal spheres is 0.64); the clumps' higher density (above) comes with their shape and does not move the ratio either.
+
+**Flat-joint-like bonds** (joint4: N 4, radius Rmin). Frictional platens: peak {v('joint4', 'fc')} MPa, ft
+{v('joint4', 'ft', nd=2)}, fc'/ft {v('joint4', 'ratio')}, but the compression test does not fail: after the peak the stress
+settles at ~0.6-0.8 of it up to the strain limit (a re-hardening plateau against frictional platens, not a strength
+by the issue's rule); frictionless platens: fc' {v('joint4', 'fc', pf=0.0)} ({ch('joint4', 'fc', pf=0.0)} over plain), ft
+{v('joint4', 'ft', nd=2, pf=0.0)}, fc'/ft {v('joint4', 'ratio', pf=0.0)} (plain {v('plain', 'ratio', pf=0.0)}), with a drop. Break events
+(frictional): before the peak {ev('joint4', 'c', 'frac_of_bonds')} % of the bonds are gone (plain {ev('plain', 'c', 'frac_of_bonds')} %),
+only {ev('joint4', 'c', 'frac_tension')} % of them finally in tension: the elements on the opened side of a bent bond break
+first, the bond's cohesive share falls with them, and the rest goes in shear (mean abs cos {ev('joint4', 'c', 'mean_cos_load', scale=1, nd=2)}:
+inclined bonds). The moment makes the bonds weaker under combined bending and tension, so fc' does not rise; the
+kept interfaces carry the broken specimen (the plateau). The splitting crack is unchanged ({ev('joint4', 'b', 'frac_tension')} % tension,
+{ev('joint4', 'b', 'frac_central_third')} % in the central band): ft {ch('joint4', 'ft')}.
+
+**Where this leaves issue 10.** None of the session-2 mechanisms reaches the goal; measured at N 800 they stay within
+fc'/ft {v('joint4', 'ratio', pf=0.0)}-{v('dimer0.5', 'ratio')} (both platens), the plain law's range. They confirm the diagnosis of
+session 1: the compressive peak is the percolation of lateral tensile bond breaks made by wedging, the splitting
+peak one tensile crack, and a mechanism that strengthens bonds or particles (shape, density, bond section) strengthens
+both in proportion. Only mechanisms that treat lateral tension under compression differently from tension across
+the splitting plane move the ratio (confinement, strength scatter), and of those the confinement gain is mostly
+platen confinement.
+"""]
+    return "".join(out)
 
 
 BENCH = ["plain", "roll1.0", "conf1.0-signed-weibull1"]

@@ -21,6 +21,7 @@ def parser(test):
     ap.add_argument("--vtk", type=int, default=0, help="VTKRecorder period in steps (0: no VTK)")
     ap.add_argument("--no-plots", action="store_true")
     ap.add_argument("--max-steps", type=int, default=None)
+    ap.add_argument("--mpi", type=int, default=0, metavar="N", help="run on N MPI workers + a master through yade.mpy (docs/distributed.md)")
     ap.add_argument("--resume", default=None, metavar="FOLDER", help="continue the run in FOLDER from its last checkpoint (other options are taken from it)")
     types = {f.name: f.type for f in dataclasses.fields(P.Params)}
     for name in ("n", "radius", "diameter", "aspect", "size_spread", "seed", "strain_rate", "damping", "young", "poisson", "friction_angle",
@@ -50,6 +51,7 @@ def main(test, argv=None):
     max_steps = a.pop("max_steps")
     plots = not a.pop("no_plots")
     resume = a.pop("resume")
+    mpi_workers = a.pop("mpi")
     if resume:
         from . import scene
 
@@ -65,11 +67,16 @@ def main(test, argv=None):
         out = p.out or os.path.join("runs", f"{test}-{p.grade}-{p.law}-n{P.estimate_n(p)}-s{p.seed}-{time.strftime('%Y%m%d-%H%M%S')}")
         from . import output, scene
 
-        output.check_out(out)
+        if not mpi_workers:  # with --mpi, the master checks it (every rank runs this script)
+            output.check_out(out)
     except P.ParamError as e:
         print(f"{test}.py: error: {e}", file=sys.stderr)
         sys.exit(2)
     p.out = out
+    if mpi_workers:
+        from . import mpi
+
+        return mpi.main(test, p, out, mpi_workers, max_steps)
     t = scene.LabTest(p, out=out)
     print(f"[yade-concrete] {test} {p.grade} law={p.law}: {len(t.ids)} spheres, D={t.D*1e3:.1f} mm H={t.H*1e3:.1f} mm, "
           f"porosity {t.pk['porosity']:.3f}, bonds/sphere {t.coordination:.2f}, output {out}", flush=True)

@@ -21,6 +21,7 @@ def main():
     ap.add_argument("--grade", default="C25")
     ap.add_argument("--out", default="bench/tradeoff")
     ap.add_argument("--table-only", action="store_true", help="no runs: the table and plot from the runs kept so far")
+    ap.add_argument("--reverse", action="store_true", help="run the points most expensive first (a second sweep process on the same folder)")
     a = ap.parse_args()
     from yade_concrete import boot
 
@@ -29,7 +30,7 @@ def main():
 
     pts = tradeoff.points(tuple(a.tests.split(",")), tuple(int(s) for s in a.seeds.split(",")))
     recs = []
-    for k, (test, fields, seed) in enumerate(pts):
+    for k, (test, fields, seed) in enumerate(pts[::-1] if a.reverse else pts):
         if a.table_only:
             path = os.path.join(a.out, "runs", tradeoff.key(test, fields, seed, a.grade) + ".json")
             if os.path.isfile(path):
@@ -62,6 +63,12 @@ def main():
         if x is not None:
             lines.append(f"\nCompression at the quasi-static rate of each size (rate = 0.5/s (2000/n)^(1/3), seed 1, n {tradeoff.SCALING_N}): "
                          f"{what} ~ N^{x:.2f}")
+    for test in sorted({r["test"] for r in recs}):
+        for tol in (2, 10):
+            r = tradeoff.cheapest_within(rows, test, tol)
+            if r is not None:
+                lines.append(f"\n{test}: cheapest point with the strength within {tol} % of the reference (E within {max(tol, 5)} %): {r['axis']} {'' if r['value'] is None else r['value']} "
+                             f"({r['fields']}; {r['mpsteps']:.1f} Mparticle-steps, {r['wall_s']:.0f} s)")
     output.write_atomic(os.path.join(a.out, "table.md"), "\n".join(lines) + "\n")
     print("\n".join(lines))
     try:

@@ -22,7 +22,13 @@ AXES = {
     "strain_rate": [0.1, 0.25, 0.5, 1.0, 2.0],
     "damping": [0.0, 0.2, 0.4, 0.6, 0.8],
 }
-AXES_EXTRA = {"compression": {"n": [10000]}}  # run last (the most expensive points)
+# extra points, run last (the most expensive): none by default. D/R 36 of compression (n 10000, the paper's
+# ~10,000 spheres) is measured by the size-scaling series below (seed 1, rate 0.29/s: quasi-static, see the
+# strain-rate axis); AXES_EXTRA = {"compression": {"n": [10000]}} adds it at the base rate over all seeds.
+AXES_EXTRA = {}
+# the two slowest axis ends (4-5x the base's steps) run the first seed only: they show where the time step and
+# the rate stop mattering; the seed noise there is that of the neighbouring points
+ONE_SEED = {("dt_safety", 0.2), ("strain_rate", 0.1)}
 BASE = {"n": 2000, "dt_safety": 0.8, "strain_rate": 0.5, "damping": 0.4}
 # the most accurate point affordable here (a run of ~5 min on 2 cores): twice the base resolution, half its rate,
 # 0.5 of its step; the sweep itself shows how far each axis still moves the results from it
@@ -51,7 +57,7 @@ def points(tests=("compression", "brazilian"), seeds=(1, 2, 3), axes=None, scali
             for v in vals:
                 f = dict(BASE, **{ax: v})
                 if f != BASE:
-                    out += [(test, f, s) for s in seeds]
+                    out += [(test, f, s) for s in (seeds[:1] if (ax, v) in ONE_SEED else seeds)]
     if scaling and "compression" in tests:
         out += [("compression", scaling_fields(n), seeds[0]) for n in SCALING_N if scaling_fields(n) != BASE]
     for test in tests:
@@ -165,3 +171,15 @@ def table(recs):
         for k in KEYS[test]:
             rows.append(dict(test=test, axis="seed spread", value=k, base_pct=spread(base, k), reference_pct=spread(ref, k)))
     return rows
+
+
+def cheapest_within(rows, test, tol_pct):
+    """The measured point of `test` with the fewest particle-steps whose strength (fc' or ft) is within tol_pct of
+    the reference (mean over its seeds) and E within max(tol_pct, 5 %): how the presets are chosen (balanced: 2 %,
+    fast: 10 %)."""
+    def tol(k):
+        return max(tol_pct, 5.0) if k == "E_GPa" else tol_pct
+
+    ok = [r for r in rows if r.get("test") == test and r["axis"] not in ("seed spread", "reference", "scaling")
+          and all(r.get(f"err_{k}_pct") is not None and abs(r[f"err_{k}_pct"]) <= tol(k) for k in KEYS[test])]
+    return min(ok, key=lambda r: r["mpsteps"]) if ok else None

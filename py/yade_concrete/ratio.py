@@ -15,6 +15,9 @@ A candidate is a dict of params.Params fields: specimen ones (bond_range, size_s
     weibull_modulus           Ip2.weibullModulus (weibullSeed = the packing seed)    strength scatter
     rolling_friction          Law2.rollingFriction                                   |M| <= eta Rmin max(Fn, 0)
     rolling_stiffness         Law2.rollingStiffness                                  kr = alpha ks R1 R2
+    joint_elements, _radius   Law2.jointElements, Law2.jointRadius                   flat-joint-like bond of N sectors
+    clump, clump_overlap      (specimen: params.CLUMP_TEMPLATES)                     each particle a clump of 2-4 spheres
+    dense_packing             (specimen: specimen.DENSE)                             slower growth towards close packing
 
 Break events (Law2.recordEvents) are summarized per run: modes, orientation of the broken bonds to the load
 axis (|cos|: 0 = perpendicular to the load, isotropic mean 0.5), where they are, before and after the peak.
@@ -306,9 +309,9 @@ PLAN = [
     (["plain", "conf1.0-signed-weibull1"], 10000, [1], [30.0]),
     # session 2: particle shape (clumps), screened at N 800, one seed, both platens
     (["dimer0.5"], 800, [1], [30.0, 0.0]),
-    (["joint4", "dense", "dimer0.5-conf1.0-signed-weibull1", "spread0.3"], 800, [1], [30.0, 0.0]),
+    (["joint4", "dense", "dimer0.5-conf1.0-signed-weibull1"], 800, [1], [30.0, 0.0]),
     (["dimer0.5"], 2000, [1, 2, 3], [30.0, 0.0]),
-    (["tetra0.5"], 800, [1], [30.0, 0.0]),
+    (["spread0.3", "tetra0.5"], 800, [1], [30.0, 0.0]),
 ]
 
 
@@ -395,8 +398,9 @@ sign (default: compressive forces only); `confinement_cap` -> `Law2.confinementC
 `rolling_friction` eta, `rolling_stiffness` alpha -> `Law2.rollingFriction`, `Law2.rollingStiffness`:
 elastic-plastic rolling moment, kr = alpha ks R1 R2, |M| <= eta Rmin max(Fn, 0) (compressed contacts only);
 `bond_range`, `size_spread`: params fields. Each law option is its own template instantiation of the law
-(`Law2_ScGeom_ConcretePhys_Concrete::goImpl<TrackEnergy, RecordEvents, Confinement, Rolling>`): off, the
-paper's law runs the same code as before.
+(`Law2_ScGeom_ConcretePhys_Concrete::goImpl<TrackEnergy, RecordEvents, Confinement, Rolling>`, and
+`goJoint<TrackEnergy, RecordEvents>` for `joint_elements`): off, the paper's law runs the same code as before.
+Session 2's options (`clump`, `dense_packing`, `joint_elements`) are described in the section at the end.
 
 ## Platen friction: where the strength comes from
 Same candidates, N = 800, seed 1; compression against frictional (30 deg) and frictionless (0 deg) platens;
@@ -575,6 +579,15 @@ def session2(rows):
         a, b = r_(c, n, pf), r_("plain", n, pf)
         return "?" if not (a and b) else f"{a['wall'][k] / b['wall'][k]:.1f}x"
 
+    def single(c, test, pf, n=800, seed=1):
+        path = run_path(c, test, n, seed, pf)
+        if not os.path.isfile(path):
+            return "(not run)"
+        with open(path) as fh:
+            r = json.load(fh)
+        k = "fc_MPa" if test == "compression" else "ft_MPa"
+        return f"{r[k]:.1f} MPa, {r['stop_reason']} after {r['steps']} steps, {r['wall_s']:.0f} s (results/strength_ratio/{run_name(c, test, n, seed, pf)}.json)"
+
     d2, d2f, p2, p2f = r_("dimer0.5", 2000, 30.0), r_("dimer0.5", 2000, 0.0), r_("plain", 2000, 30.0), r_("plain", 2000, 0.0)
     f = lambda r, k, nd=1: _fmt(*r[k], nd) if r else "?"  # noqa: E731
     out = [f"""
@@ -615,16 +628,20 @@ all through the specimen: the same axial micro-cracking by wedging as the sphere
 ({ev('dimer0.5', 'b', 'frac_central_third')} % of the pre-peak breaks in the central band, {ev('dimer0.5', 'b', 'frac_tension')} % tension).
 Interlocking of the shapes acts only on broken material, after the bonds have decided the peak. What shape does
 change is the platen dependence: dimers lose {pfch('dimer0.5')} of fc' against frictionless platens, the spheres
-{pfch('plain')}; fc'/ft frictionless {v('dimer0.5', 'ratio', pf=0.0)} against {v('plain', 'ratio', pf=0.0)}. At N 2000 (3 seeds) dimers give
+{pfch('plain')}; fc'/ft frictionless {v('dimer0.5', 'ratio', pf=0.0)} against {v('plain', 'ratio', pf=0.0)}. At N 2000 ({len(d2['seeds']) if d2 else '?'} seeds frictional, {len(d2f['seeds']) if d2f else '?'} frictionless) dimers give
 fc' {f(d2, 'fc')} MPa, ft {f(d2, 'ft', 2)} MPa, fc'/ft {f(d2, 'ratio')} against frictional platens and
 fc' {f(d2f, 'fc')}, fc'/ft {f(d2f, 'ratio')} against frictionless ones (plain: {f(p2, 'ratio')} and {f(p2f, 'ratio')});
 E {f(d2, 'E')} GPa at the same young, i.e. the young of a grade must be set about {v('dimer0.5', 'E', n=2000) if d2 else '?'} / 25 times lower
 for dimers (E scales with young, the strengths do not). Cost: twice the spheres ({v('dimer0.5', 'spp', nd=0) if r_('dimer0.5') else '?'} per
 particle) and {v('dimer0.5', 'bpp')} / {v('plain', 'Z')} times the bonds, a smaller step (member radius), wall per compression
 test {cost('dimer0.5')} the plain law's at N 800 (tetra {cost('tetra0.5')}): beyond the 3x budget for tetra.
-Combined with the best model of session 1 (dimer0.5-conf1.0-signed-weibull1): fc'/ft {v('dimer0.5-conf1.0-signed-weibull1', 'ratio')}
-frictional, {v('dimer0.5-conf1.0-signed-weibull1', 'ratio', pf=0.0)} frictionless (spheres: {v('conf1.0-signed-weibull1', 'ratio')},
-{v('conf1.0-signed-weibull1', 'ratio', pf=0.0)}).
+Combined with the best model of session 1 (dimer0.5-conf1.0-signed-weibull1), the compression test against
+frictionless platens does not fail: {single('dimer0.5-conf1.0-signed-weibull1', 'compression', 0.0)} (spheres: fc'
+{v('conf1.0-signed-weibull1', 'fc', pf=0.0)} MPa with a drop): the confinement runs away even without platen
+friction. Each member sphere's mean stress is its contact forces over its own volume, and a member has
+{v('dimer0.5', 'Z')} bonds against a sphere's {v('plain', 'Z')}, so at the same macroscopic stress the gain
+beta Rmin^2 sigma_m is larger relative to the (smaller, T Rmin^2) limit. Not a strength; the splitting and
+frictional runs of this combination were not made (the budget went to N 2000).
 
 **Packing density.** Our frictionless growth already reaches a solid fraction of ~0.61 in the core of the specimen
 (points more than 3R from every face; 0.57-0.58 over the whole specimen, the difference is wall layering at the
@@ -637,8 +654,8 @@ equal spheres is 0.64); the clumps' higher density (above) comes with their shap
 
 **Flat-joint-like bonds** (joint4: N 4, radius Rmin). Frictional platens: peak {v('joint4', 'fc')} MPa, ft
 {v('joint4', 'ft', nd=2)}, fc'/ft {v('joint4', 'ratio')}, but the compression test does not fail: after the peak the stress
-settles at ~0.6-0.8 of it up to the strain limit (a re-hardening plateau against frictional platens, not a strength
-by the issue's rule); frictionless platens: fc' {v('joint4', 'fc', pf=0.0)} ({ch('joint4', 'fc', pf=0.0)} over plain), ft
+stays above {v('joint4', 'drop', nd=2)} of it up to the strain limit, with a plateau and re-hardening against frictional
+platens (not a strength by the issue's rule); frictionless platens: fc' {v('joint4', 'fc', pf=0.0)} ({ch('joint4', 'fc', pf=0.0)} over plain), ft
 {v('joint4', 'ft', nd=2, pf=0.0)}, fc'/ft {v('joint4', 'ratio', pf=0.0)} (plain {v('plain', 'ratio', pf=0.0)}), with a drop. Break events
 (frictional): before the peak {ev('joint4', 'c', 'frac_of_bonds')} % of the bonds are gone (plain {ev('plain', 'c', 'frac_of_bonds')} %),
 only {ev('joint4', 'c', 'frac_tension')} % of them finally in tension: the elements on the opened side of a bent bond break

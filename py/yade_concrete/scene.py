@@ -365,7 +365,7 @@ class LabTest:
                  dt=O.dt, strain_rate=p.strain_rate, stop_reason=self.stop_reason,
                  bonds_initial=int(len(self.pairs)), porosity=float(self.pk["porosity"]), coordination=self.coordination,
                  yade_version=yade.config.version, seed=p.seed)
-        if self.clump_ids is not None:  # particles = clumps; n_particles, coordination count their member spheres
+        if getattr(self, "clump_ids", None) is not None:  # particles = clumps (a checkpoint of an older run has no clump_ids)
             s.update(clump=p.clump, clump_overlap=p.clump_overlap, n_clumps=int(len(self.clump_ids)),
                      spheres_per_particle=len(self.ids) / len(self.clump_ids), bonds_per_particle=2.0 * len(self.pairs) / len(self.clump_ids))
         bt, bs = self.broken_by_mode()

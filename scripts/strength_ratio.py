@@ -14,9 +14,12 @@ ap = argparse.ArgumentParser()
 ap.add_argument("--n", type=int, nargs="*", default=None, help="only the plan rows of these N")
 ap.add_argument("--bench", action="store_true", help="measure the cost per step of the options (results/strength_ratio/bench.json)")
 ap.add_argument("--table-only", action="store_true", help="write the document from the kept runs, run nothing")
+ap.add_argument("--core-density", action="store_true", help="solid fraction of the packings, whole and core (results/strength_ratio/core_density.json)")
 a = ap.parse_args()
 if a.bench:
     ratio.bench()
+elif a.core_density:
+    ratio.core_density()
 elif not a.table_only:
     ratio.study(only_n=a.n)
 print(ratio.write_doc())

@@ -575,6 +575,16 @@ def session2(rows):
         e = [x[key] for x in e if key in x]
         return "?" if not e else f"{scale * float(np.mean(e)):.{nd}f}"
 
+    def bondx(c, n=800, pf=30.0):
+        a, b = r_(c, n, pf), r_("plain", n, pf)
+        return "?" if not (a and b) else f"{a['bpp'][0] / b['Z'][0]:.1f}x"  # bonds of the specimen / the spheres' (same number of particles)
+
+    def workx(c, n=800, pf=30.0):
+        a, b = r_(c, n, pf), r_("plain", n, pf)
+        if not (a and b):
+            return "?"
+        return f"{(a['bpp'][0] / 2) / (b['Z'][0] / 2) * a['steps'][0] / b['steps'][0]:.0f}x"
+
     def cost(c, n=800, pf=30.0, k=0):
         a, b = r_(c, n, pf), r_("plain", n, pf)
         return "?" if not (a and b) else f"{a['wall'][k] / b['wall'][k]:.1f}x"
@@ -588,6 +598,13 @@ def session2(rows):
         k = "fc_MPa" if test == "compression" else "ft_MPa"
         return f"{r[k]:.1f} MPa, {r['stop_reason']} after {r['steps']} steps, {r['wall_s']:.0f} s (results/strength_ratio/{run_name(c, test, n, seed, pf)}.json)"
 
+    cpath = os.path.join(RESULTS, "core_density.json")
+    cd = json.load(open(cpath))["fractions"] if os.path.isfile(cpath) else {}
+    core = lambda c: f"{cd[c]['core']:.3f}" if c in cd else "?"  # noqa: E731
+    core_text = "; ".join(f"{c} {x['total']:.3f} / {x['core']:.3f}" for c, x in cd.items()) or "not measured"
+
+    spread_text = (f"A size spread of 0.3 packs to {v('spread0.3', 'phi', nd=3)}: fc'/ft {v('spread0.3', 'ratio')} / {v('spread0.3', 'ratio', pf=0.0)}."
+                   if r_("spread0.3") else "A size spread (candidate spread0.3, in the plan) was not measured in this session.")
     d2, d2f, p2, p2f = r_("dimer0.5", 2000, 30.0), r_("dimer0.5", 2000, 0.0), r_("plain", 2000, 30.0), r_("plain", 2000, 0.0)
     f = lambda r, k, nd=1: _fmt(*r[k], nd) if r else "?"  # noqa: E731
     out = [f"""
@@ -627,14 +644,19 @@ all through the specimen: the same axial micro-cracking by wedging as the sphere
 {ev('plain', 'c', 'mean_cos_load', scale=1, nd=2)}); the splitting test is again one tensile crack on the loaded plane
 ({ev('dimer0.5', 'b', 'frac_central_third')} % of the pre-peak breaks in the central band, {ev('dimer0.5', 'b', 'frac_tension')} % tension).
 Interlocking of the shapes acts only on broken material, after the bonds have decided the peak. What shape does
-change is the platen dependence: dimers lose {pfch('dimer0.5')} of fc' against frictionless platens, the spheres
-{pfch('plain')}; fc'/ft frictionless {v('dimer0.5', 'ratio', pf=0.0)} against {v('plain', 'ratio', pf=0.0)}. At N 2000 ({len(d2['seeds']) if d2 else '?'} seeds frictional, {len(d2f['seeds']) if d2f else '?'} frictionless) dimers give
+change is the platen dependence: against frictionless platens fc' changes by {pfch('dimer0.5')} for dimers, by
+{pfch('plain')} for spheres; fc'/ft frictionless {v('dimer0.5', 'ratio', pf=0.0)} against {v('plain', 'ratio', pf=0.0)}. At N 2000 ({len(d2['seeds']) if d2 else '?'} seeds frictional, {len(d2f['seeds']) if d2f else '?'} frictionless) dimers give
 fc' {f(d2, 'fc')} MPa, ft {f(d2, 'ft', 2)} MPa, fc'/ft {f(d2, 'ratio')} against frictional platens and
 fc' {f(d2f, 'fc')}, fc'/ft {f(d2f, 'ratio')} against frictionless ones (plain: {f(p2, 'ratio')} and {f(p2f, 'ratio')});
 E {f(d2, 'E')} GPa at the same young, i.e. the young of a grade must be set about {v('dimer0.5', 'E', n=2000) if d2 else '?'} / 25 times lower
-for dimers (E scales with young, the strengths do not). Cost: twice the spheres ({v('dimer0.5', 'spp', nd=0) if r_('dimer0.5') else '?'} per
-particle) and {v('dimer0.5', 'bpp')} / {v('plain', 'Z')} times the bonds, a smaller step (member radius), wall per compression
-test {cost('dimer0.5')} the plain law's at N 800 (tetra {cost('tetra0.5')}): beyond the 3x budget for tetra.
+for dimers (E scales with young, the strengths do not). Cost: {v('dimer0.5', 'spp', nd=0) if r_('dimer0.5') else '?'} spheres per
+particle and {bondx('dimer0.5')} the bonds of the spheres (tetra: {v('tetra0.5', 'spp', nd=0) if r_('tetra0.5') else '?'}, {bondx('tetra0.5')}), a smaller
+step (member radius), and a higher fc' at the same E: steps C / B {v('dimer0.5', 'steps', nd=0)} / {v('dimer0.5', 'steps', k=1, nd=0)}
+(tetra {v('tetra0.5', 'steps', nd=0)} / {v('tetra0.5', 'steps', k=1, nd=0)}) against {v('plain', 'steps', nd=0)} / {v('plain', 'steps', k=1, nd=0)}.
+With the work per step about proportional to the interactions, a dimer test costs ~{workx('dimer0.5')} and a
+tetra test ~{workx('tetra0.5')} a plain one (compression; the measured walls, on the loaded machine, are
+{cost('dimer0.5')} and {cost('tetra0.5')}): dimers are at the 3x budget only once a calibration brings fc' back down
+(then the step count is the plain law's and the cost ~{bondx('dimer0.5')}), tetra are beyond it.
 Combined with the best model of session 1 (dimer0.5-conf1.0-signed-weibull1), the compression test against
 frictionless platens does not fail: {single('dimer0.5-conf1.0-signed-weibull1', 'compression', 0.0)} (spheres: fc'
 {v('conf1.0-signed-weibull1', 'fc', pf=0.0)} MPa with a drop): the confinement runs away even without platen
@@ -643,13 +665,13 @@ friction. Each member sphere's mean stress is its contact forces over its own vo
 beta Rmin^2 sigma_m is larger relative to the (smaller, T Rmin^2) limit. Not a strength; the splitting and
 frictional runs of this combination were not made (the budget went to N 2000).
 
-**Packing density.** Our frictionless growth already reaches a solid fraction of ~0.61 in the core of the specimen
-(points more than 3R from every face; 0.57-0.58 over the whole specimen, the difference is wall layering at the
-flat ends and the lateral surface). The 5 x slower growth (`dense`) adds {v('dense', 'phi', nd=3)} against {v('plain', 'phi', nd=3)}
-(core 0.614 against 0.610, measured on the cached packings), and changes nothing that matters: fc' {v('dense', 'fc')}
+**Packing density** (solid fractions of the N 800 seed 1 compression packings, whole specimen and core = points more
+than 3 radii from every face, by `{CMD} --core-density`: {core_text}). Our frictionless growth already reaches
+{core('plain')} in the core of the specimen; the whole specimen is looser by wall layering at the flat ends and the
+lateral surface. The 5 x slower growth (`dense`) gives {v('dense', 'phi', nd=3)} against {v('plain', 'phi', nd=3)} (core
+{core('dense')} against {core('plain')}), and changes nothing that matters: fc' {v('dense', 'fc')}
 ({ch('dense', 'fc')}), ft {v('dense', 'ft', nd=2)} ({ch('dense', 'ft')}), fc'/ft {v('dense', 'ratio')} / {v('dense', 'ratio', pf=0.0)}
-(frictional / frictionless). A size spread of 0.3 packs to {v('spread0.3', 'phi', nd=3)}: fc'/ft {v('spread0.3', 'ratio')} /
-{v('spread0.3', 'ratio', pf=0.0)}. Density proper cannot go much further in this container (random close packing of
+(frictional / frictionless). {spread_text} Density proper cannot go much further in this container (random close packing of
 equal spheres is 0.64); the clumps' higher density (above) comes with their shape and does not move the ratio either.
 
 **Flat-joint-like bonds** (joint4: N 4, radius Rmin). Frictional platens: peak {v('joint4', 'fc')} MPa, ft
@@ -673,6 +695,25 @@ the splitting plane move the ratio (confinement, strength scatter), and of those
 platen confinement.
 """]
     return "".join(out)
+
+
+CORE = ["plain", "dense", "dimer0.5", "tetra0.5"]
+
+
+def core_density(cands=CORE, n=800, seed=1, results=RESULTS):
+    """Solid fraction of the whole compression specimen and of its core (specimen.core_solid_fraction) for the
+    packings of these candidates (cached ones are read; a missing one is grown). Writes core_density.json."""
+    from . import params as P, specimen
+
+    out = {}
+    for c in cands:
+        opts = {k: v for k, v in CANDIDATES[c].items() if k in ("size_spread", "clump", "clump_overlap", "dense_packing", "bond_range")}
+        pk = specimen.get_packing(P.resolve(test="compression", n=n, seed=seed, **opts), verbose=False)
+        out[c] = dict(total=1 - float(pk["porosity"]), core=specimen.core_solid_fraction(pk))
+        print(f"[core] {c}: solid fraction {out[c]['total']:.3f}, core {out[c]['core']:.3f}", flush=True)
+    with open(os.path.join(results, "core_density.json"), "w") as f:
+        json.dump(dict(n=n, seed=seed, margin_radii=3.0, fractions=out), f, indent=1)
+    return out
 
 
 BENCH = ["plain", "roll1.0", "conf1.0-signed-weibull1"]

@@ -209,6 +209,29 @@ def append_clumps(pos, rad, cl, material, color, density_volume=None):
     return mids, np.array(cids, dtype=np.int64)
 
 
+def core_solid_fraction(pk, margin=3.0, grid=60):
+    """Solid fraction of the specimen's core: the cylinder more than margin x (mean radius) from every face, sampled on
+    a regular grid (grid^3 points over its bounding box; a point is solid when inside any sphere, or clump member)."""
+    from scipy.spatial import cKDTree
+
+    X = np.stack([pk["x"], pk["y"], pk["z"]], axis=1)
+    r = np.asarray(pk["r"], float)
+    m = margin * float(np.mean(pk.get("r_particle", r)))
+    a, H = 0.5 * float(pk["D"]) - m, float(pk["H"])
+    if pk.get("strip_half_width"):
+        a = min(a, math.sqrt((0.5 * pk["D"]) ** 2 - pk["strip_half_width"] ** 2) - m)  # inside the two flats too
+    g = (np.arange(grid) + 0.5) / grid
+    P = np.stack(np.meshgrid(-a + 2 * a * g, -a + 2 * a * g, m + (H - 2 * m) * g, indexing="ij"), -1).reshape(-1, 3)
+    P = P[np.hypot(P[:, 0], P[:, 1]) < a]
+    tree = cKDTree(X)
+    rmax = float(r.max())
+    inside = np.zeros(len(P), bool)
+    for k, nb in enumerate(tree.query_ball_point(P, rmax)):
+        if nb:
+            inside[k] = bool(np.any(np.sum((X[nb] - P[k]) ** 2, axis=1) <= r[nb] ** 2))
+    return float(inside.mean())
+
+
 def solid_volume(r):
     return float(np.sum(4.0 / 3.0 * np.pi * np.asarray(r) ** 3))
 

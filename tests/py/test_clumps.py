@@ -116,3 +116,20 @@ def test_default_packing_key_unchanged():
     assert "clump" not in meta
     q = P.resolve(test="compression", n=800, seed=1, clump="tetra")
     assert specimen.packing_key(q)[0] != specimen.packing_key(p)[0]
+
+
+def test_dense_packing_option_key_and_validation():
+    p = P.resolve(test="compression", n=800, seed=1)
+    q = P.resolve(test="compression", n=800, seed=1, dense_packing=True)
+    assert specimen.packing_key(q)[0] != specimen.packing_key(p)[0] and specimen.packing_key(q)[1]["dense_packing"] is True
+    with pytest.raises(P.ParamError, match="dense_packing"):
+        P.resolve(test="compression", n=800, dense_packing="yes")
+
+
+def test_core_solid_fraction_of_a_cubic_lattice():
+    # simple cubic lattice of touching spheres: solid fraction pi/6, whatever part of it is sampled
+    R = 1e-3
+    g = np.arange(-12, 13) * 2 * R
+    X, Y, Z = np.meshgrid(g, g, g + 13 * 2 * R, indexing="ij")
+    pk = dict(x=X.ravel(), y=Y.ravel(), z=Z.ravel(), r=np.full(X.size, R), D=20 * R, H=50 * R)
+    assert specimen.core_solid_fraction(pk, margin=3.0, grid=50) == pytest.approx(math.pi / 6, abs=0.01)

@@ -6,7 +6,6 @@
 Options follow yade-batch's (--executable, --log, --job-threads, --lines, --nice); see docs/distributed.md.
 """
 import argparse
-import json
 import os
 import sys
 

@@ -52,6 +52,9 @@ def main(test, argv=None):
     plots = not a.pop("no_plots")
     resume = a.pop("resume")
     mpi_workers = a.pop("mpi")
+    if resume and mpi_workers:
+        print(f"{test}.py: error: --resume and --mpi together: an mpy run has no checkpoint", file=sys.stderr)
+        sys.exit(2)
     if resume:
         from . import scene
 

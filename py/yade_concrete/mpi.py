@@ -435,7 +435,7 @@ def _finish(t, reason):
 
 def main(test, p, out, workers, max_steps=None):
     """The --mpi N path of scripts/compression.py and scripts/brazilian.py (runs on every rank)."""
-    for k, v in OMPI_LOOPBACK.items():
+    for k, v in dict(OMPI_LOOPBACK, OMPI_MCA_mpi_yield_when_idle="1").items():  # (yield: a waiting rank leaves its core)
         os.environ.setdefault(k, v)
 
     from yade import mpy as mp

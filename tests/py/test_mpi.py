@@ -90,3 +90,26 @@ def test_elastic_range_equals_serial(tmp_path, test, workers):
     for ra, rb in zip(a, b):
         assert abs(float(ra["strain_gauge"]) - float(rb["strain_gauge"])) <= 1e-3 * g, ra["step"]
     assert res["mpi"]["bonds_missing"] == 0 and res["mpi"]["bonds_extra"] == 0
+
+
+KEPT_BOUNDS = """
+import sys
+from yade_concrete import scene
+t = scene.compression(n=300, seed=1, out=sys.argv[1], plots=False)
+if sys.argv[2] == "keep":
+    t.bo1.aabbEnlargeFactor = t.p.bond_range  # what --mpi does (docs/distributed.md, item 3)
+scene.run(t, max_steps=int(sys.argv[3]))
+"""
+
+
+def test_bounds_kept_at_bond_range_change_nothing_serially(tmp_path):
+    """--mpi keeps Bo1_Sphere_Aabb.aabbEnlargeFactor at the bond range after bonding (so that bonded copies stay);
+    in a serial run that adds only virtual interactions: the run is the same bit for bit (-j1), breaks included."""
+    script = tmp_path / "kept.py"
+    script.write_text(KEPT_BOUNDS)
+    for mode in ("default", "keep"):
+        r = subprocess.run([LAUNCHER, "-j1", "-n", "-x", str(script), str(tmp_path / mode), mode, "7000"], cwd=tmp_path,
+                           capture_output=True, text=True, timeout=240)
+        assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    a, b = _series(str(tmp_path / "default")), _series(str(tmp_path / "keep"))
+    assert a == b and len(a) == 70 and int(a[-1]["broken_total"]) > 0

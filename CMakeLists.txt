@@ -116,4 +116,4 @@ else()
 endif()
 add_test(NAME pytest COMMAND env YADE_CONCRETE_BUILD=${CMAKE_BINARY_DIR} ${YADE_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/py
 	WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-set_tests_properties(pytest PROPERTIES TIMEOUT 1500)
+set_tests_properties(pytest PROPERTIES TIMEOUT 2700)

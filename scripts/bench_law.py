@@ -88,7 +88,7 @@ def measure(law, threads, n, steps, range_, timing=False):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--n", type=int, default=5000)
+    ap.add_argument("--n", default="5000", help="sphere count, or a comma list of counts (then also the exponent of the step cost in N)")
     ap.add_argument("--steps", type=int, default=400)
     ap.add_argument("--range", type=float, default=1.5, help="bonding range (interaction detection factor at bonding)")
     ap.add_argument("--repeats", type=int, default=3)
@@ -99,43 +99,62 @@ def main():
     ap.add_argument("--timing", action="store_true", help="also time each engine (O.timingEnabled): ms per step")
     a = ap.parse_args(sys.argv[1:])
     if a.worker:
-        print("BENCH " + json.dumps(worker(a.worker, a.n, a.steps, a.range, a.timing)), flush=True)
+        print("BENCH " + json.dumps(worker(a.worker, int(a.n), a.steps, a.range, a.timing)), flush=True)
         return
     laws = a.laws.split(",")
+    sizes = [int(x) for x in str(a.n).split(",")]
+    threads = [int(x) for x in a.threads.split(",")]
     res = {}
-    for j in map(int, a.threads.split(",")):
-        for rep in range(a.repeats):
-            order = laws if rep % 2 == 0 else laws[::-1]
-            for law in order:
-                r = measure(law, j, a.n, a.steps, a.range, a.timing)
-                res.setdefault((law, j), []).append(r)
-                print(f"-j{j} {law:9s} {r['steps_per_s']:8.1f} steps/s  ({r['n']} spheres, {r['interactions']} interactions)", flush=True)
+    for n in sizes:
+        for j in threads:
+            for rep in range(a.repeats):
+                order = laws if rep % 2 == 0 else laws[::-1]
+                for law in order:
+                    r = measure(law, j, n, a.steps, a.range, a.timing)
+                    res.setdefault((n, law, j), []).append(r)
+                    print(f"-j{j} {law:9s} {r['steps_per_s']:8.1f} steps/s  ({r['n']} spheres, {r['interactions']} interactions)", flush=True)
+
+    def med(n, law, j):
+        return statistics.median(r["steps_per_s"] for r in res[(n, law, j)])
+
     table = []
-    for j in map(int, a.threads.split(",")):
-        ref = statistics.median(r["steps_per_s"] for r in res[("cohfrict", j)]) if ("cohfrict", j) in res else None
+    for n in sizes:
+        for j in threads:
+            ref = med(n, "cohfrict", j) if (n, "cohfrict", j) in res else None
+            for law in laws:
+                rs = res[(n, law, j)]
+                row = {"threads": j, "law": law, "n_req": n, "steps_per_s": round(med(n, law, j), 1), "n": rs[0]["n"],
+                       "interactions": rs[0]["interactions"], "step_cost_vs_cohfrict": round(ref / med(n, law, j), 3) if ref else None}
+                if a.timing:
+                    row["engine_ms_per_step"] = {k: statistics.median(r["engine_ms_per_step"][k] for r in rs) for k in rs[0]["engine_ms_per_step"]}
+                table.append(row)
         for law in laws:
-            med = statistics.median(r["steps_per_s"] for r in res[(law, j)])
-            row = {"threads": j, "law": law, "steps_per_s": round(med, 1), "n": res[(law, j)][0]["n"],
-                   "interactions": res[(law, j)][0]["interactions"],
-                   "step_cost_vs_cohfrict": round(ref / med, 3) if ref else None}
-            table.append(row)
-    for law in laws:
-        if (law, 1) in res and (law, 2) in res:
-            s1 = statistics.median(r["steps_per_s"] for r in res[(law, 1)])
-            s2 = statistics.median(r["steps_per_s"] for r in res[(law, 2)])
-            table.append({"law": law, "speedup_j2_over_j1": round(s2 / s1, 3)})
+            if (n, law, 1) in res and (n, law, 2) in res:
+                table.append({"law": law, "n_req": n, "n": res[(n, law, 1)][0]["n"], "speedup_j2_over_j1": round(med(n, law, 2) / med(n, law, 1), 3)})
+    if len(sizes) > 1:  # per-step cost against particle count: cost ~ N^slope
+        import math
+
+        for law in laws:
+            for j in threads:
+                x = [math.log(res[(n, law, j)][0]["n"]) for n in sizes]
+                y = [math.log(1.0 / med(n, law, j)) for n in sizes]
+                mx, my = sum(x) / len(x), sum(y) / len(y)
+                slope = sum((u - mx) * (v - my) for u, v in zip(x, y)) / sum((u - mx) ** 2 for u in x)
+                table.append({"law": law, "threads": j, "step_cost_exponent": round(slope, 3), "sizes": [res[(n, law, j)][0]["n"] for n in sizes]})
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
     tmp = a.out + ".tmp"
     with open(tmp, "w") as f:
         json.dump({"command": " ".join(["scripts/bench_law.py"] + sys.argv[1:]), "machine_cores": os.cpu_count(), "table": table}, f, indent=1)
     os.replace(tmp, a.out)
-    print("\n| threads | law | steps/s | step cost / CohFrictMat's |\n|---|---|---|---|")
+    print("\n| spheres | threads | law | steps/s | step cost / CohFrictMat's |\n|---|---|---|---|---|")
     for row in table:
         if "steps_per_s" in row:
-            print(f"| {row['threads']} | {row['law']} | {row['steps_per_s']} | {row['step_cost_vs_cohfrict']} |")
+            print(f"| {row['n']} | {row['threads']} | {row['law']} | {row['steps_per_s']} | {row['step_cost_vs_cohfrict']} |")
     for row in table:
         if "speedup_j2_over_j1" in row:
-            print(f"-j2 / -j1 speed-up, {row['law']}: {row['speedup_j2_over_j1']}")
+            print(f"-j2 / -j1 speed-up, {row['law']}, {row['n']} spheres: {row['speedup_j2_over_j1']}")
+        if "step_cost_exponent" in row:
+            print(f"step cost ~ N^{row['step_cost_exponent']}, {row['law']}, -j{row['threads']}, spheres {row['sizes']}")
 
 
 if __name__ == "__main__":

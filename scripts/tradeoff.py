@@ -64,7 +64,7 @@ def main():
             lines.append(f"\nCompression at the quasi-static rate of each size (rate = 0.5/s (2000/n)^(1/3), seed 1, n {tradeoff.SCALING_N}): "
                          f"{what} ~ N^{x:.2f}")
     for test in sorted({r["test"] for r in recs}):
-        for tol in (2, 10):
+        for tol in (2, 5):
             r = tradeoff.cheapest_within(rows, test, tol)
             if r is not None:
                 lines.append(f"\n{test}: cheapest point with the strength within {tol} % of the reference (E within {max(tol, 5)} %): {r['axis']} {'' if r['value'] is None else r['value']} "

@@ -73,8 +73,10 @@ class Setup:
     runs_dir: str = os.path.join(CAL_DIR, "runs")
 
     def fields(self, test, seed, young, tensile, shape_value=None):
+        # the loading of the balanced preset, pinned in the fields (and so in the run keys of calibration/runs/)
+        loading = {k: v for k, v in P.preset_fields("balanced", test).items() if k != "n"}
         f = dict(test=test, grade="C25", n=self.n, seed=seed, young=young, tensile_strength=tensile,
-                 cohesion=self.cohesion_over_tensile * tensile, **self.model)
+                 cohesion=self.cohesion_over_tensile * tensile, **loading, **self.model)
         if self.shape:
             f[self.shape] = shape_value
         return f

@@ -68,15 +68,19 @@ PROVISIONAL = {
 }
 COMMON = {"poisson": 0.2, "friction_angle": 30.0, "density": 2340.0}
 
-# Speed/accuracy presets (issue 7): resolution, time step, strain rate and damping of each test, chosen by
-# measurement from the sweep of scripts/tradeoff.py (bench/tradeoff/table.md, bench/README.md). Without --preset
-# a run is "balanced" (where a calibration of the grade gives its own resolution n, that n is kept).
-# "lab" is not a speed choice but the real specimen: the 150 mm cylinder at R = 2 mm (~100,000 spheres, hours).
+# Speed/accuracy presets (issue 7), chosen by measurement from the sweep of scripts/tradeoff.py (C25, 3 seeds per
+# point; bench/tradeoff/table.md, bench/README.md) by one rule, tradeoff.cheapest_within: the point with the fewest
+# particle-steps whose fc' (compression) or ft (splitting) is within 2 % (balanced) / 5 % (fast) of the accurate
+# reference, its seed spread within the same tolerance and E within 5 %. Accurate is the reference itself (the most
+# accurate point run over 3 seeds). Resolution costs more accuracy than rate does: n 1000 at 1/s is -6 % on both
+# strengths, n 2000 at 2/s within +3 %. Without --preset a run is "balanced" (where a calibration of the grade gives
+# its own resolution n, that n is kept). "lab" is not a speed choice but the real specimen: the 150 mm cylinder at
+# R = 2 mm (~100,000 spheres, hours).
 PRESETS = {
-    "fast": {"compression": {"n": 1000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4},
-             "brazilian": {"n": 1000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4}},
-    "balanced": {"compression": {"n": 2000, "dt_safety": 0.8, "strain_rate": 0.5, "damping": 0.4},
-                 "brazilian": {"n": 2000, "dt_safety": 0.8, "strain_rate": 0.5, "damping": 0.4}},
+    "fast": {"compression": {"n": 2000, "dt_safety": 0.8, "strain_rate": 2.0, "damping": 0.4},
+             "brazilian": {"n": 2000, "dt_safety": 0.8, "strain_rate": 2.0, "damping": 0.4}},
+    "balanced": {"compression": {"n": 2000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4},
+                 "brazilian": {"n": 2000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4}},
     "accurate": {"compression": {"n": 4000, "dt_safety": 0.5, "strain_rate": 0.25, "damping": 0.4},
                  "brazilian": {"n": 4000, "dt_safety": 0.5, "strain_rate": 0.25, "damping": 0.4}},
     "lab": {"compression": {"diameter": 0.150, "n": None}, "brazilian": {"diameter": 0.150, "n": None}},

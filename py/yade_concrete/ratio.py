@@ -79,6 +79,9 @@ CANDIDATES = {
 }
 
 
+STUDY_LOADING = {"strain_rate": 0.5, "dt_safety": 0.8, "damping": 0.4}
+
+
 def run_name(cand, test, n, seed, pf):
     return f"{cand}__{test}__n{n}__s{seed}__pf{pf:g}"
 
@@ -123,8 +126,11 @@ def _worker(job):
     # the material in the middle of a study (measured: it did, at 08:28, and those runs were redone)
     mat = dict(P.PROVISIONAL["C25"], **P.COMMON)
     mat.update({k: v for k, v in opts.items() if k in mat})
+    # the study's loading is pinned (strain rate 0.5/s, dt_safety 0.8, damping 0.4: every run of the table), not taken
+    # from the default preset, which may change with the speed-accuracy study
+    loading = {k: opts.get(k, v) for k, v in STUDY_LOADING.items()}
     p = P.resolve(test=job["test"], n=job["n"], seed=job["seed"], platen_friction=job["platen_friction"], plots=False, progress=False,
-                  grade="C25", **dict(opts, **mat))
+                  grade="C25", **dict(dict(opts, **loading), **mat))
     t0 = time.time()
     t = scene.LabTest(p, out=None, verbose=False)
     build_s = time.time() - t0
@@ -684,7 +690,9 @@ only {ev('joint4', 'c', 'frac_tension')} % of them finally in tension: the eleme
 first, the bond's cohesive share falls with them, and the rest goes in shear (mean abs cos {ev('joint4', 'c', 'mean_cos_load', scale=1, nd=2)}:
 inclined bonds). The moment makes the bonds weaker under combined bending and tension, so fc' does not rise; the
 kept interfaces carry the broken specimen (the plateau). The splitting crack is unchanged ({ev('joint4', 'b', 'frac_tension')} % tension,
-{ev('joint4', 'b', 'frac_central_third')} % in the central band): ft {ch('joint4', 'ft')}.
+{ev('joint4', 'b', 'frac_central_third')} % in the central band): ft {ch('joint4', 'ft')}. Cost: the same bonds as the plain law,
+N elements each per step; steps C / B {v('joint4', 'steps', pf=0.0, nd=0)} / {v('joint4', 'steps', k=1, pf=0.0, nd=0)} frictionless against
+{v('plain', 'steps', pf=0.0, nd=0)} / {v('plain', 'steps', k=1, pf=0.0, nd=0)} (frictional: {v('joint4', 'steps', nd=0)}, to the strain limit).
 
 **Where this leaves issue 10.** None of the session-2 mechanisms reaches the goal; measured at N 800 they stay within
 fc'/ft {v('joint4', 'ratio', pf=0.0)}-{v('dimer0.5', 'ratio')} (both platens), the plain law's range. They confirm the diagnosis of

@@ -34,6 +34,8 @@ BASE = {"n": 2000, "dt_safety": 0.8, "strain_rate": 0.5, "damping": 0.4}
 # 0.5 of its step; the sweep itself shows how far each axis still moves the results from it
 REFERENCE = {"n": 4000, "dt_safety": 0.5, "strain_rate": 0.25, "damping": 0.4}
 SPEED_PRESETS = ("fast", "balanced", "accurate")
+# combinations of two axes, measured over all seeds: the smaller specimen at the faster rate
+COMPOSITES = [dict(BASE, n=1000, strain_rate=1.0)]
 KEYS = {"compression": ("fc_MPa", "E_GPa"), "brazilian": ("ft_MPa",)}
 # wall time against particle count at the quasi-static rate of each size: the loading time is kept a fixed
 # multiple of the wave transit time across the specimen (D ~ n^(1/3)), i.e. rate = BASE rate (2000 / n)^(1/3)
@@ -63,6 +65,8 @@ def points(tests=("compression", "brazilian"), seeds=(1, 2, 3), axes=None, scali
     for test in tests:
         for ax, vals in AXES_EXTRA.get(test, {}).items():
             out += [(test, dict(BASE, **{ax: v}), s) for v in vals for s in seeds]
+    for test in tests:  # measured combinations of two axes
+        out += [(test, dict(f), s) for f in COMPOSITES for s in seeds]
     # the presets themselves (params.PRESETS), measured over all seeds: balanced and accurate are points of the
     # sweep (base and reference); a composite preset (fast) is a point of its own
     for test in tests:
@@ -176,10 +180,13 @@ def table(recs):
 def cheapest_within(rows, test, tol_pct):
     """The measured point of `test` with the fewest particle-steps whose strength (fc' or ft) is within tol_pct of
     the reference (mean over its seeds) and E within max(tol_pct, 5 %): how the presets are chosen (balanced: 2 %,
-    fast: 10 %)."""
+    fast: 5 %)."""
     def tol(k):
         return max(tol_pct, 5.0) if k == "E_GPa" else tol_pct
 
-    ok = [r for r in rows if r.get("test") == test and r["axis"] not in ("seed spread", "reference", "scaling")
-          and all(r.get(f"err_{k}_pct") is not None and abs(r[f"err_{k}_pct"]) <= tol(k) for k in KEYS[test])]
+    # and measured over >= 2 seeds whose spread is itself within the tolerance: a 2 % match inside a 5 % seed
+    # spread is noise
+    ok = [r for r in rows if r.get("test") == test and r["axis"] not in ("seed spread", "reference", "scaling") and r["seeds"] >= 2
+          and all(r.get(f"err_{k}_pct") is not None and abs(r[f"err_{k}_pct"]) <= tol(k) and (r.get(f"spread_{k}_pct") or 0) <= tol(k)
+                  for k in KEYS[test])]
     return min(ok, key=lambda r: r["mpsteps"]) if ok else None

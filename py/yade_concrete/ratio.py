@@ -651,11 +651,11 @@ all through the specimen: the same axial micro-cracking by wedging as the sphere
 ({ev('dimer0.5', 'b', 'frac_central_third')} % of the pre-peak breaks in the central band, {ev('dimer0.5', 'b', 'frac_tension')} % tension).
 Interlocking of the shapes acts only on broken material, after the bonds have decided the peak. What shape does
 change is the platen dependence: against frictionless platens fc' changes by {pfch('dimer0.5')} for dimers, by
-{pfch('plain')} for spheres; fc'/ft frictionless {v('dimer0.5', 'ratio', pf=0.0)} against {v('plain', 'ratio', pf=0.0)}. At N 2000 ({len(d2['seeds']) if d2 else '?'} seeds frictional, {len(d2f['seeds']) if d2f else '?'} frictionless) dimers give
+{pfch('plain')} for spheres; fc'/ft frictionless {v('dimer0.5', 'ratio', pf=0.0)} against {v('plain', 'ratio', pf=0.0)}. At N 2000 (seeds: {len(d2['seeds']) if d2 else '?'} frictional, {len(d2f['seeds']) if d2f else '?'} frictionless) dimers give
 fc' {f(d2, 'fc')} MPa, ft {f(d2, 'ft', 2)} MPa, fc'/ft {f(d2, 'ratio')} against frictional platens and
 fc' {f(d2f, 'fc')}, fc'/ft {f(d2f, 'ratio')} against frictionless ones (plain: {f(p2, 'ratio')} and {f(p2f, 'ratio')});
-E {f(d2, 'E')} GPa at the same young, i.e. the young of a grade must be set about {v('dimer0.5', 'E', n=2000) if d2 else '?'} / 25 times lower
-for dimers (E scales with young, the strengths do not). Cost: {v('dimer0.5', 'spp', nd=0) if r_('dimer0.5') else '?'} spheres per
+E {f(d2, 'E')} GPa at the same young (25.76 GPa): E scales with young and the strengths do not, so a dimer grade needs
+young x {f"{25.0 / d2['E'][0]:.2f}" if d2 else '?'} for E = 25 GPa, which leaves fc'/ft as it is. Cost: {v('dimer0.5', 'spp', nd=0) if r_('dimer0.5') else '?'} spheres per
 particle and {bondx('dimer0.5')} the bonds of the spheres (tetra: {v('tetra0.5', 'spp', nd=0) if r_('tetra0.5') else '?'}, {bondx('tetra0.5')}), a smaller
 step (member radius), and a higher fc' at the same E: steps C / B {v('dimer0.5', 'steps', nd=0)} / {v('dimer0.5', 'steps', k=1, nd=0)}
 (tetra {v('tetra0.5', 'steps', nd=0)} / {v('tetra0.5', 'steps', k=1, nd=0)}) against {v('plain', 'steps', nd=0)} / {v('plain', 'steps', k=1, nd=0)}.

@@ -639,7 +639,8 @@ Options (all off by default; each measured by the plan rows of `ratio.PLAN`, N 8
 **Particle shape.** Dimers: fc' {v('dimer0.5', 'fc')} MPa ({ch('dimer0.5', 'fc')} over plain), ft {v('dimer0.5', 'ft', nd=2)}
 ({ch('dimer0.5', 'ft')}), fc'/ft {v('dimer0.5', 'ratio')} against frictional platens (plain {v('plain', 'ratio')});
 tetrahedral clumps: fc' {v('tetra0.5', 'fc')} ({ch('tetra0.5', 'fc')}), ft {v('tetra0.5', 'ft', nd=2)} ({ch('tetra0.5', 'ft')}),
-fc'/ft {v('tetra0.5', 'ratio')}. Shape raises both strengths by about the same factor, so the ratio does not move.
+fc'/ft {v('tetra0.5', 'ratio')}{'' if r_('tetra0.5', pf=0.0) else ' (tetra against frictionless platens and trimers: not run, for their cost)'}. Shape raises both strengths by about the
+same factor, so the ratio does not move.
 The clumps pack denser (solid fraction {v('dimer0.5', 'phi', nd=3)} and {v('tetra0.5', 'phi', nd=3)} against {v('plain', 'phi', nd=3)})
 and carry {v('dimer0.5', 'bpp')} and {v('tetra0.5', 'bpp')} bonds per particle against {v('plain', 'Z')}: a crack has to cut more
 bonds per unit area in both tests. The break events say why the ratio stays: before the compressive peak

@@ -701,7 +701,14 @@ session 1: the compressive peak is the percolation of lateral tensile bond break
 peak one tensile crack, and a mechanism that strengthens bonds or particles (shape, density, bond section) strengthens
 both in proportion. Only mechanisms that treat lateral tension under compression differently from tension across
 the splitting plane move the ratio (confinement, strength scatter), and of those the confinement gain is mostly
-platen confinement.
+platen confinement. The one platen-robust effect found here is the dimers' smaller loss of fc' against frictionless
+platens ({pfch('dimer0.5', n=2000)} at N 2000 against {pfch('plain', n=2000)} for spheres), worth ~{v('dimer0.5', 'ratio', n=2000, pf=0.0)} against
+{v('plain', 'ratio', n=2000, pf=0.0)} frictionless: far from 24. No candidate reached 15 against frictionless platens, so none was run at N 10,000.
+
+Not done (in `CANDIDATES`, not measured): the third seed of dimers at N 2000; trimers; tetra against frictionless
+platens; `spread0.3`; the joint variants `joint8`, `joint4-r0.5`, `joint4-weibull1`; the splitting and frictional
+runs of dimer0.5-conf1.0-signed-weibull1. A confinement measured per particle (clump) instead of per member sphere
+would be the fair test of shape + confinement.
 """]
     return "".join(out)
 

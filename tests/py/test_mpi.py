@@ -95,7 +95,9 @@ def test_elastic_range_equals_serial(tmp_path, test, workers):
 KEPT_BOUNDS = """
 import sys
 from yade_concrete import scene
-t = scene.compression(n=300, seed=1, out=sys.argv[1], plots=False)
+# rate 0.5/s (the loading this was measured at): 7000 steps reach ~1000 breaks before the collapse; deep in the
+# collapse (1/s, the balanced default, same steps) new contacts appear in another order and round-off differs
+t = scene.compression(n=300, seed=1, out=sys.argv[1], plots=False, strain_rate=0.5)
 if sys.argv[2] == "keep":
     t.bo1.aabbEnlargeFactor = t.p.bond_range  # what --mpi does (docs/distributed.md, item 3)
 scene.run(t, max_steps=int(sys.argv[3]))

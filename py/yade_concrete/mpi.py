@@ -425,8 +425,9 @@ def _finish(t, reason):
     t.result = t.summary()
     t.result["mpi"] = t.mpi_info
     k = "fc_MPa" if t.p.test == "compression" else "ft_MPa"
+    e_txt = "" if t.result.get("E_GPa") is None else f"E = {t.result['E_GPa']:.2f} GPa, "  # the splitting test has no E
     print(f"[yade-concrete] {t.p.test} {t.p.grade} {t.p.law} (mpi, {t.n_workers} workers): stopped at step {t.series['step'][-1] if t.series['step'] else 0} "
-          f"({reason}); {k} = {t.result[k]:.3f}, E = {t.result.get('E_GPa', float('nan')):.2f} GPa, {t.wall_s:.1f} s, "
+          f"({reason}); {k} = {t.result[k]:.3f}, {e_txt}{t.wall_s:.1f} s, "
           f"{t.mpi_info['steps_per_s']:.0f} steps/s", flush=True)
     if t.out is not None:
         t.out.finish(t)

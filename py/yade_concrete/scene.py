@@ -336,8 +336,9 @@ class LabTest:
         self.result = self.summary()
         if self.verbose:
             k = "fc_MPa" if self.p.test == "compression" else "ft_MPa"
+            e_txt = "" if self.result.get("E_GPa") is None else f"E = {self.result['E_GPa']:.2f} GPa, "  # the splitting test has no E
             print(f"[yade-concrete] {self.p.test} {self.p.grade} {self.p.law}: stopped at step {O.iter} ({reason}); "
-                  f"{k} = {self.result[k]:.3f}, E = {self.result.get('E_GPa', float('nan')):.2f} GPa, {self.wall_s:.1f} s", flush=True)
+                  f"{k} = {self.result[k]:.3f}, {e_txt}{self.wall_s:.1f} s", flush=True)
         if self.out is not None:
             self.out.finish(self)
         O.pause()

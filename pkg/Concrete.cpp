@@ -179,22 +179,8 @@ template <bool TrackEnergy, bool RecordEvents> bool Law2_ScGeom_ConcretePhys_Con
 		phys->normalForce = phys->shearForce = Vector3r::Zero();
 		return true;
 	}
-	if (out.failure != yade_concrete::failureNone) { // the last bonded element broke: the bond is gone
-		phys->failureMode = out.failure;
-		if (out.failure == yade_concrete::failureTension) {
-#pragma omp atomic
-			++bondsBrokenTension;
-		} else {
-#pragma omp atomic
-			++bondsBrokenShear;
-		}
-		if (RecordEvents) {
-			const Vector3r& p             = geom->contactPoint;
-			const Real      e[eventWidth] = { Real(scene->iter), scene->time, Real(I->getId1()), Real(I->getId2()), p[0], p[1], p[2], Real(out.failure), fn, fs.norm() };
-#pragma omp critical(concreteLaw2Events)
-			breakEventData.insert(breakEventData.end(), e, e + eventWidth);
-		}
-	}
+	if (out.failure != yade_concrete::failureNone) // the last bonded element broke: the bond is gone
+		bondBroke<RecordEvents>(phys, geom, I, out.failure, fn, fs.norm());
 	if (TrackEnergy) {
 		if (out.slip > 0 && phys->ks > 0) scene->energy->add(Real(out.slip) * fs.norm() / phys->ks, "plastDissip", plastDissipIx, /*reset*/ false);
 	}
@@ -217,6 +203,25 @@ template <bool TrackEnergy, bool RecordEvents> bool Law2_ScGeom_ConcretePhys_Con
 	scene->forces.addTorque(id1, (geom->radius1 - 0.5 * geom->penetrationDepth) * geom->normal.cross(force) - m2);
 	scene->forces.addTorque(id2, (geom->radius2 - 0.5 * geom->penetrationDepth) * geom->normal.cross(force) + m2);
 	return true;
+}
+
+template <bool RecordEvents>
+void Law2_ScGeom_ConcretePhys_Concrete::bondBroke(ConcretePhys* phys, const ScGeom* geom, const Interaction* I, int failure, Real fn, Real fs)
+{
+	phys->failureMode = failure;
+	if (failure == yade_concrete::failureTension) {
+#pragma omp atomic
+		++bondsBrokenTension;
+	} else {
+#pragma omp atomic
+		++bondsBrokenShear;
+	}
+	if (RecordEvents) {
+		const Vector3r& p             = geom->contactPoint;
+		const Real      e[eventWidth] = { Real(scene->iter), scene->time, Real(I->getId1()), Real(I->getId2()), p[0], p[1], p[2], Real(failure), fn, fs };
+#pragma omp critical(concreteLaw2Events)
+		breakEventData.insert(breakEventData.end(), e, e + eventWidth);
+	}
 }
 
 void ConcreteConfinement::action()
@@ -272,22 +277,7 @@ bool Law2_ScGeom_ConcretePhys_Concrete::goImpl(ScGeom* geom, ConcretePhys* phys,
 		phys->normalForce = phys->shearForce = Vector3r::Zero();
 		return true;
 	}
-	if (wasBonded && out.failure != yade_concrete::failureNone) {
-		phys->failureMode = out.failure;
-		if (out.failure == yade_concrete::failureTension) {
-#pragma omp atomic
-			++bondsBrokenTension;
-		} else {
-#pragma omp atomic
-			++bondsBrokenShear;
-		}
-		if (RecordEvents) {
-			const Vector3r& p = geom->contactPoint;
-			const Real      e[eventWidth] = { Real(scene->iter), scene->time, Real(I->getId1()), Real(I->getId2()), p[0], p[1], p[2], Real(out.failure), fn, fs.norm() };
-#pragma omp critical(concreteLaw2Events)
-			breakEventData.insert(breakEventData.end(), e, e + eventWidth);
-		}
-	}
+	if (wasBonded && out.failure != yade_concrete::failureNone) bondBroke<RecordEvents>(phys, geom, I, out.failure, fn, fs.norm());
 	if (TrackEnergy) {
 		if (out.slip > 0 && phys->ks > 0)
 			scene->energy->add(Real(out.slip) * fs.norm() / phys->ks, "plastDissip", plastDissipIx, /*reset*/ false);

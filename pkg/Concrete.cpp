@@ -165,20 +165,7 @@ template <bool TrackEnergy, bool RecordEvents> bool Law2_ScGeom_ConcretePhys_Con
                                                  phys->cohesionLimit, phys->tangensOfFrictionAngle, Real(jointOpenLimit * rmin), fs, fe, fn);
 	phys->jointMask = int(mask);
 	phys->bonded    = mask != 0;
-	if (!(math::isfinite(fn) && math::isfinite(fs[0] + fs[1] + fs[2]) && math::isfinite(th[0] + th[1] + th[2]))) {
-#pragma omp critical(concreteLaw2Error)
-		{
-			if (numericError.empty()) {
-				numericError = "non-finite contact force between bodies " + boost::lexical_cast<std::string>(I->getId1()) + " and "
-				        + boost::lexical_cast<std::string>(I->getId2()) + " at iteration " + boost::lexical_cast<std::string>(scene->iter)
-				        + " (time step above the critical one?)";
-				LOG_ERROR(numericError << "; simulation stopped.");
-			}
-			scene->stopAtIter = scene->iter + 1;
-		}
-		phys->normalForce = phys->shearForce = Vector3r::Zero();
-		return true;
-	}
+	if (!(math::isfinite(fn) && math::isfinite(fs[0] + fs[1] + fs[2]) && math::isfinite(th[0] + th[1] + th[2]))) return stopOnNonFinite(phys, I);
 	if (out.failure != yade_concrete::failureNone) // the last bonded element broke: the bond is gone
 		bondBroke<RecordEvents>(phys, geom, I, out.failure, fn, fs.norm());
 	if (TrackEnergy) {
@@ -203,6 +190,22 @@ template <bool TrackEnergy, bool RecordEvents> bool Law2_ScGeom_ConcretePhys_Con
 	scene->forces.addTorque(id1, (geom->radius1 - 0.5 * geom->penetrationDepth) * geom->normal.cross(force) - m2);
 	scene->forces.addTorque(id2, (geom->radius2 - 0.5 * geom->penetrationDepth) * geom->normal.cross(force) + m2);
 	return true;
+}
+
+bool Law2_ScGeom_ConcretePhys_Concrete::stopOnNonFinite(ConcretePhys* phys, const Interaction* I)
+{
+#pragma omp critical(concreteLaw2Error)
+	{
+		if (numericError.empty()) {
+			numericError = "non-finite contact force between bodies " + boost::lexical_cast<std::string>(I->getId1()) + " and "
+			        + boost::lexical_cast<std::string>(I->getId2()) + " at iteration " + boost::lexical_cast<std::string>(scene->iter)
+			        + " (time step above the critical one?)";
+			LOG_ERROR(numericError << "; simulation stopped.");
+		}
+		scene->stopAtIter = scene->iter + 1;
+	}
+	phys->normalForce = phys->shearForce = Vector3r::Zero();
+	return true; // the interaction stays; the run stops at the next iteration
 }
 
 template <bool RecordEvents>
@@ -263,20 +266,7 @@ bool Law2_ScGeom_ConcretePhys_Concrete::goImpl(ScGeom* geom, ConcretePhys* phys,
 	}
 	const bool                   wasBonded = phys->bonded;
 	const yade_concrete::Outcome out       = yade_concrete::step(phys->bonded, fn, fs, tensileLimit, cohesionLimit, phys->tangensOfFrictionAngle);
-	if (!(math::isfinite(fn) && math::isfinite(fs[0] + fs[1] + fs[2]))) {
-#pragma omp critical(concreteLaw2Error)
-		{
-			if (numericError.empty()) {
-				numericError = "non-finite contact force between bodies " + boost::lexical_cast<std::string>(I->getId1()) + " and "
-				        + boost::lexical_cast<std::string>(I->getId2()) + " at iteration " + boost::lexical_cast<std::string>(scene->iter)
-				        + " (time step above the critical one?)";
-				LOG_ERROR(numericError << "; simulation stopped.");
-			}
-			scene->stopAtIter = scene->iter + 1;
-		}
-		phys->normalForce = phys->shearForce = Vector3r::Zero();
-		return true;
-	}
+	if (!(math::isfinite(fn) && math::isfinite(fs[0] + fs[1] + fs[2]))) return stopOnNonFinite(phys, I);
 	if (wasBonded && out.failure != yade_concrete::failureNone) bondBroke<RecordEvents>(phys, geom, I, out.failure, fn, fs.norm());
 	if (TrackEnergy) {
 		if (out.slip > 0 && phys->ks > 0)

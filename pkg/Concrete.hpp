@@ -116,6 +116,8 @@ public:
 	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
 	template <bool TrackEnergy, bool RecordEvents, bool Confinement, bool Rolling> bool goImpl(ScGeom* geom, ConcretePhys* phys, Interaction* I);
 	template <bool TrackEnergy, bool RecordEvents> bool goJoint(ScGeom* geom, ConcretePhys* phys, Interaction* I);
+	// a non-finite force: record the first one, stop the run at the next iteration, zero this contact's forces
+	bool stopOnNonFinite(ConcretePhys* phys, const Interaction* I);
 	// a bond broke this step: its mode, the counters, and (RecordEvents) the event
 	template <bool RecordEvents> void bondBroke(ConcretePhys* phys, const ScGeom* geom, const Interaction* I, int failure, Real fn, Real fs);
 	Real                            elasticEnergy() const;

@@ -19,3 +19,15 @@ def fresh_scene():
     O.reset()
     yield
     O.reset()
+
+
+@pytest.fixture(scope="module")
+def private_packing_cache(tmp_path_factory):
+    """A module's packings in a folder of its own (XDG_CACHE_HOME), so that tests grow them afresh."""
+    old = os.environ.get("XDG_CACHE_HOME")
+    os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("cache"))
+    yield
+    if old is None:
+        os.environ.pop("XDG_CACHE_HOME", None)
+    else:
+        os.environ["XDG_CACHE_HOME"] = old

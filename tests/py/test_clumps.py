@@ -3,7 +3,6 @@ volume of the sphere it replaces. Answers known independently: the lens volume o
 touching (non-overlapping) members, the clump's mass = density x the sphere's volume, members of one clump never
 interacting, each member-member bond's limits = T, C x min(r)^2 (the law's rule, README), bad options refused."""
 import math
-import os
 
 import numpy as np
 import pytest
@@ -13,15 +12,7 @@ from yade_concrete import params as P, specimen
 N = 200  # params.MIN_PARTICLES: the smallest specimen
 
 
-@pytest.fixture(scope="module", autouse=True)
-def cache(tmp_path_factory):
-    old = os.environ.get("XDG_CACHE_HOME")
-    os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("cache"))
-    yield
-    if old is None:
-        os.environ.pop("XDG_CACHE_HOME", None)
-    else:
-        os.environ["XDG_CACHE_HOME"] = old
+pytestmark = pytest.mark.usefixtures("private_packing_cache")  # conftest.py: packings grown here, not in ~/.cache
 
 
 def test_dimer_member_radius_from_the_lens_formula():

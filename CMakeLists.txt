@@ -103,6 +103,10 @@ endif()
 
 install(TARGETS yade_concrete LIBRARY DESTINATION ${YADE_libDir})
 
+# ---- benchmarks: what two OpenMP threads give on this machine without YADE (scripts/bench_law.py --ceiling) --------
+add_executable(omp_ceiling bench/omp_ceiling.cpp)
+target_link_libraries(omp_ceiling PRIVATE OpenMP::OpenMP_CXX)
+
 # ---- tests ------------------------------------------------------------------------------------------------
 enable_testing()
 find_package(GTest)

@@ -3,13 +3,19 @@
 #include "AbiCheck.hpp"
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
+#include <pkg/common/Sphere.hpp>
 #include <algorithm>
+#include <array>
 #include <numeric>
 #include <stdexcept>
+#include <utility>
+#ifdef YADE_OPENMP
+#include <omp.h>
+#endif
 
 namespace yade {
 
-YADE_PLUGIN((ConcreteMat)(ConcretePhys)(Ip2_ConcreteMat_ConcreteMat_ConcretePhys)(ConcreteConfinement)(Law2_ScGeom_ConcretePhys_Concrete));
+YADE_PLUGIN((ConcreteMat)(ConcretePhys)(Ip2_ConcreteMat_ConcreteMat_ConcretePhys)(ConcreteConfinement)(Law2_ScGeom_ConcretePhys_Concrete)(ConcreteForceFlush));
 CREATE_LOGGER(Ip2_ConcreteMat_ConcreteMat_ConcretePhys);
 CREATE_LOGGER(Law2_ScGeom_ConcretePhys_Concrete);
 
@@ -90,33 +96,39 @@ void Ip2_ConcreteMat_ConcreteMat_ConcretePhys::go(const shared_ptr<Material>& b1
 	}
 }
 
+namespace {
+	using LawImpl = bool (Law2_ScGeom_ConcretePhys_Concrete::*)(ScGeom*, ConcretePhys*, Interaction*);
+	// every instantiation of goImpl, indexed by its feature bits: 1 energy, 2 events, 4 confinement, 8 rolling, 16 buffered
+	template <size_t... K> std::array<LawImpl, sizeof...(K)> goImpls(std::index_sequence<K...>)
+	{
+		return { { &Law2_ScGeom_ConcretePhys_Concrete::goImpl<bool(K & 1), bool(K & 2), bool(K & 4), bool(K & 8), bool(K & 16)>... } };
+	}
+	inline int threadNum()
+	{
+#ifdef YADE_OPENMP
+		return omp_get_thread_num();
+#else
+		return 0;
+#endif
+	}
+	inline int maxThreads()
+	{
+#ifdef YADE_OPENMP
+		return omp_get_max_threads();
+#else
+		return 1;
+#endif
+	}
+} // namespace
+
 bool Law2_ScGeom_ConcretePhys_Concrete::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I)
 {
 	// Optional features are chosen here once per call by one well-predicted switch; each instantiation of goImpl
 	// contains only the code its features need.
 	ScGeom*       geom = static_cast<ScGeom*>(ig.get());
 	ConcretePhys* phys = static_cast<ConcretePhys*>(ip.get());
-	const int flags = (scene->trackEnergy ? 1 : 0) | (recordEvents ? 2 : 0) | (confinementFactor > 0 && confinement ? 4 : 0) | (rollingFriction > 0 ? 8 : 0)
-	        | (jointElements > 0 ? 16 : 0);
-	using Impl      = bool (Law2_ScGeom_ConcretePhys_Concrete::*)(ScGeom*, ConcretePhys*, Interaction*);
-	static const Impl impl[16] = { &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, false, false, false>,
-		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, false, false, false>,
-		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, true, false, false>,
-		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, true, false, false>,
-		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, false, true, false>,
-		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, false, true, false>,
-		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, true, true, false>,
-		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, true, true, false>,
-		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, false, false, true>,
-		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, false, false, true>,
-		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, true, false, true>,
-		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, true, false, true>,
-		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, false, true, true>,
-		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, false, true, true>,
-		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<false, true, true, true>,
-		                           &Law2_ScGeom_ConcretePhys_Concrete::goImpl<true, true, true, true> };
-	if (flags == 0) return goImpl<false, false, false, false>(geom, phys, I); // the paper's law: a direct call
-	if (flags & 16) {
+	const int flags = (scene->trackEnergy ? 1 : 0) | (recordEvents ? 2 : 0) | (confinementFactor > 0 && confinement ? 4 : 0) | (rollingFriction > 0 ? 8 : 0);
+	if (jointElements > 0) {
 		switch (flags & 3) {
 			case 0: return goJoint<false, false>(geom, phys, I);
 			case 1: return goJoint<true, false>(geom, phys, I);
@@ -124,7 +136,11 @@ bool Law2_ScGeom_ConcretePhys_Concrete::go(shared_ptr<IGeom>& ig, shared_ptr<IPh
 			default: return goJoint<true, true>(geom, phys, I);
 		}
 	}
-	return (this->*impl[flags])(geom, phys, I);
+	const bool buffered = buffersLive() && size_t(std::max(I->getId1(), I->getId2())) < bufferSize;
+	if (flags == 0) // the paper's law: a direct call
+		return buffered ? goImpl<false, false, false, false, true>(geom, phys, I) : goImpl<false, false, false, false, false>(geom, phys, I);
+	static const auto impl = goImpls(std::make_index_sequence<32> {});
+	return (this->*impl[flags | (buffered ? 16 : 0)])(geom, phys, I);
 }
 
 template <bool TrackEnergy, bool RecordEvents> bool Law2_ScGeom_ConcretePhys_Concrete::goJoint(ScGeom* geom, ConcretePhys* phys, Interaction* I)
@@ -138,7 +154,7 @@ template <bool TrackEnergy, bool RecordEvents> bool Law2_ScGeom_ConcretePhys_Con
 		} else
 			phys->jointMask = -2;
 	}
-	if (phys->jointMask == -2) return goImpl<TrackEnergy, RecordEvents, false, false>(geom, phys, I); // never bonded: the plain law
+	if (phys->jointMask == -2) return goImpl<TrackEnergy, RecordEvents, false, false, false>(geom, phys, I); // never bonded: the plain law
 	Vector3r& fs = geom->rotate(phys->shearForce);
 	fs -= phys->ks * geom->shearIncrement();
 	Vector3r& t1 = geom->rotate(phys->jointAxis);
@@ -231,24 +247,33 @@ void ConcreteConfinement::action()
 {
 	const size_t n = scene->bodies->size();
 	meanStress.assign(n, 0);
+	const auto share = [this](Real fn, Real branch, Real radius) {
+		return signedStress ? yade_concrete::signedMeanStressShare(fn, branch, radius) : yade_concrete::meanStressShare(fn, branch, radius);
+	};
 	for (const auto& I : *scene->interactions) {
 		if (!I->isReal()) continue;
-		const ConcretePhys* p = dynamic_cast<const ConcretePhys*>(I->phys.get());
-		if (!p) continue;
-		const ScGeom* g  = static_cast<const ScGeom*>(I->geom.get());
-		const Real    fn = p->normalForce.dot(g->normal);
-		const Real    h  = 0.5 * g->penetrationDepth;
-		if (signedStress) {
-			meanStress[I->getId1()] += yade_concrete::signedMeanStressShare(fn, Real(g->radius1 - h), Real(g->radius1));
-			meanStress[I->getId2()] += yade_concrete::signedMeanStressShare(fn, Real(g->radius2 - h), Real(g->radius2));
-		} else {
-			meanStress[I->getId1()] += yade_concrete::meanStressShare(fn, Real(g->radius1 - h), Real(g->radius1));
-			meanStress[I->getId2()] += yade_concrete::meanStressShare(fn, Real(g->radius2 - h), Real(g->radius2));
+		const ScGeom* g = dynamic_cast<const ScGeom*>(I->geom.get());
+		if (!g) continue;
+		if (dynamic_cast<const ConcretePhys*>(I->phys.get())) { // sphere-sphere: each side carries half the overlap
+			const Real fn = static_cast<const ConcretePhys*>(I->phys.get())->normalForce.dot(g->normal);
+			const Real h  = 0.5 * g->penetrationDepth;
+			meanStress[I->getId1()] += share(fn, Real(g->radius1 - h), Real(g->radius1));
+			meanStress[I->getId2()] += share(fn, Real(g->radius2 - h), Real(g->radius2));
+		} else if (allContacts) { // another contact (a platen): only its sphere side, which carries the whole overlap
+			const NormPhys* np = dynamic_cast<const NormPhys*>(I->phys.get());
+			if (!np) continue;
+			const Real fn = np->normalForce.dot(g->normal);
+			for (const Body::id_t id : { I->getId1(), I->getId2() }) {
+				const Body* b = Body::byId(id, scene).get();
+				if (!b || !dynamic_cast<const Sphere*>(b->shape.get())) continue;
+				const Real r = (id == I->getId1()) ? g->radius1 : g->radius2;
+				meanStress[id] += share(fn, Real(r - g->penetrationDepth), r);
+			}
 		}
 	}
 }
 
-template <bool TrackEnergy, bool RecordEvents, bool Confinement, bool Rolling>
+template <bool TrackEnergy, bool RecordEvents, bool Confinement, bool Rolling, bool Buffered>
 bool Law2_ScGeom_ConcretePhys_Concrete::goImpl(ScGeom* geom, ConcretePhys* phys, Interaction* I)
 {
 	const Real fn = yade_concrete::normalForce(phys->kn, geom->penetrationDepth, phys->refPenetration);
@@ -285,18 +310,92 @@ bool Law2_ScGeom_ConcretePhys_Concrete::goImpl(ScGeom* geom, ConcretePhys* phys,
 		const Real mslip = yade_concrete::rollingStep(m, fn, rollingFriction, math::min(geom->radius1, geom->radius2));
 		if (TrackEnergy && mslip > 0 && rollingStiffness > 0 && phys->ks > 0)
 			scene->energy->add(mslip * m.norm() / (rollingStiffness * phys->ks * geom->radius1 * geom->radius2), "plastDissip", plastDissipIx, false);
-		scene->forces.addTorque(I->getId1(), m);
-		scene->forces.addTorque(I->getId2(), -m);
+		if (Buffered) {
+			std::vector<Vector3r>& tb = torqueBuffer[threadNum()];
+			tb[I->getId1()] += m;
+			tb[I->getId2()] -= m;
+		} else {
+			scene->forces.addTorque(I->getId1(), m);
+			scene->forces.addTorque(I->getId2(), -m);
+		}
 	}
 	if (TrackEnergy)
 		scene->energy->add(yade_concrete::elasticEnergy(phys->kn, fn, phys->ks, fs.squaredNorm()), "elastPotential", elastPotentialIx, /*reset*/ true);
 	const Vector3r force = -phys->normalForce - fs;
 	const int      id1 = I->getId1(), id2 = I->getId2();
-	scene->forces.addForce(id1, force);
-	scene->forces.addForce(id2, -force);
-	scene->forces.addTorque(id1, (geom->radius1 - 0.5 * geom->penetrationDepth) * geom->normal.cross(force));
-	scene->forces.addTorque(id2, (geom->radius2 - 0.5 * geom->penetrationDepth) * geom->normal.cross(force));
+	const Vector3r t1 = (geom->radius1 - 0.5 * geom->penetrationDepth) * geom->normal.cross(force);
+	const Vector3r t2 = (geom->radius2 - 0.5 * geom->penetrationDepth) * geom->normal.cross(force);
+	if (Buffered) { // this thread's arrays (ConcreteForceFlush adds them to O.forces after the loop)
+		const int              th = threadNum();
+		std::vector<Vector3r>& fb = forceBuffer[th];
+		std::vector<Vector3r>& tb = torqueBuffer[th];
+		fb[id1] += force;
+		fb[id2] -= force;
+		tb[id1] += t1;
+		tb[id2] += t2;
+	} else {
+		scene->forces.addForce(id1, force);
+		scene->forces.addForce(id2, -force);
+		scene->forces.addTorque(id1, t1);
+		scene->forces.addTorque(id2, t2);
+	}
 	return true;
+}
+
+bool Law2_ScGeom_ConcretePhys_Concrete::buffersLive()
+{
+	const long it = scene->iter;
+	if (bufferIter != it) return false;
+	if (bufferCheckedIter.load(std::memory_order_acquire) == it) return bufferLive;
+#pragma omp critical(concreteForceFlushCheck)
+	{
+		if (bufferCheckedIter.load(std::memory_order_relaxed) != it) {
+			bool found = false;
+			for (const auto& e : scene->engines) {
+				const ConcreteForceFlush* f = dynamic_cast<const ConcreteForceFlush*>(e.get());
+				if (f && !f->dead && f->law.get() == this) found = true;
+			}
+			bufferLive = found; // an armed law whose flush engine was taken away (or made dead) adds to O.forces directly
+			bufferCheckedIter.store(it, std::memory_order_release);
+		}
+	}
+	return bufferLive;
+}
+
+void ConcreteForceFlush::action()
+{
+	if (!law) throw std::invalid_argument("ConcreteForceFlush.law is not set: give it the Law2_ScGeom_ConcretePhys_Concrete of the InteractionLoop");
+	Law2_ScGeom_ConcretePhys_Concrete& L = *law;
+	const size_t                       threads = L.forceBuffer.size();
+	if (L.bufferIter == scene->iter) { // armed for this step: sum over the threads, one add per body, and zero
+		for (size_t id = 0; id < L.bufferSize; id++) {
+			Vector3r f = Vector3r::Zero(), t = Vector3r::Zero();
+			for (size_t th = 0; th < threads; th++) {
+				f += L.forceBuffer[th][id];
+				t += L.torqueBuffer[th][id];
+				L.forceBuffer[th][id] = L.torqueBuffer[th][id] = Vector3r::Zero();
+			}
+			if (f != Vector3r::Zero()) scene->forces.addForce(Body::id_t(id), f);
+			if (t != Vector3r::Zero()) scene->forces.addTorque(Body::id_t(id), t);
+		}
+	} else { // not armed (first step, or the engine was away): nothing was buffered, start from zero
+		for (size_t th = 0; th < threads; th++) {
+			std::fill(L.forceBuffer[th].begin(), L.forceBuffer[th].end(), Vector3r::Zero());
+			std::fill(L.torqueBuffer[th].begin(), L.torqueBuffer[th].end(), Vector3r::Zero());
+		}
+	}
+	// arm for the next step: one zeroed array per OpenMP thread, as long as the body container
+	const size_t n = scene->bodies->size(), want = size_t(maxThreads());
+	if (threads != want || L.bufferSize != n) {
+		L.forceBuffer.resize(want);
+		L.torqueBuffer.resize(want);
+		for (size_t th = 0; th < want; th++) {
+			L.forceBuffer[th].assign(n, Vector3r::Zero());
+			L.torqueBuffer[th].assign(n, Vector3r::Zero());
+		}
+		L.bufferSize = n;
+	}
+	L.bufferIter = scene->iter + 1;
 }
 
 Real Law2_ScGeom_ConcretePhys_Concrete::elasticEnergy() const

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "ConcreteLaw.hpp"
+#include <atomic>
 #include <core/Dispatching.hpp>
 #include <core/GlobalEngine.hpp>
 #include <pkg/common/ElastMat.hpp>
@@ -105,6 +106,7 @@ public:
 		"$\\sigma_i=\\sum_c \\max(F_n,0)\\,l_c/(3V_i)$ with $l_c$ the branch length and $V_i=\\frac{4}{3}\\pi R_i^3$.",
 		((std::vector<Real>, meanStress, , (Attr::readonly | Attr::noSave), "Mean compressive stress of each body [Pa], indexed by id (recomputed every step from the saved forces)."))
 		((bool, signedStress, false, , "Keep the sign of the contact forces: tensile forces (bonds in tension) lower the mean stress, $\\sigma_i=\\sum_c F_n l_c/(3V_i)$, instead of counting only compressive ones."))
+		((bool, allContacts, false, , "Count every contact of a sphere, not only its :yref:`ConcretePhys` ones: also the platens' (:yref:`FrictPhys` on a :yref:`Wall`, branch length $R-u_N$). Off, a sphere of an end layer misses its platen force and looks less confined than its neighbours."))
 	);
 	// clang-format on
 };
@@ -114,7 +116,8 @@ REGISTER_SERIALIZABLE(ConcreteConfinement);
 class Law2_ScGeom_ConcretePhys_Concrete : public LawFunctor {
 public:
 	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
-	template <bool TrackEnergy, bool RecordEvents, bool Confinement, bool Rolling> bool goImpl(ScGeom* geom, ConcretePhys* phys, Interaction* I);
+	template <bool TrackEnergy, bool RecordEvents, bool Confinement, bool Rolling, bool Buffered>
+	bool goImpl(ScGeom* geom, ConcretePhys* phys, Interaction* I);
 	template <bool TrackEnergy, bool RecordEvents> bool goJoint(ScGeom* geom, ConcretePhys* phys, Interaction* I);
 	// a non-finite force: record the first one, stop the run at the next iteration, zero this contact's forces
 	bool stopOnNonFinite(ConcretePhys* phys, const Interaction* I);
@@ -125,6 +128,15 @@ public:
 	boost::python::dict             pyBreakEvents() const;
 	void                            clearBreakEvents() { breakEventData.clear(); }
 	static constexpr int            eventWidth = 10; // iter, time, id1, id2, x, y, z, mode, fn, |fs|
+	// Per-thread force and torque sums of this step (ConcreteForceFlush): used in a step only when that engine armed
+	// them for it (bufferIter == scene->iter) and both ids are below bufferSize; otherwise forces go to O.forces directly.
+	std::vector<std::vector<Vector3r>> forceBuffer, torqueBuffer;
+	size_t                             bufferSize = 0;
+	long                               bufferIter = -1;
+	// once per step: are the buffers armed for it and is their ConcreteForceFlush still among the engines?
+	bool              buffersLive();
+	std::atomic<long> bufferCheckedIter { -1 };
+	bool              bufferLive = false;
 	DECLARE_LOGGER;
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(Law2_ScGeom_ConcretePhys_Concrete, LawFunctor,
 		"Contact law of [MaarifGaoLi]_ on plain :yref:`ScGeom` (yade-concrete plugin), eqs. (3), (8):\n\n"
@@ -166,5 +178,23 @@ public:
 	FUNCTOR2D(ScGeom, ConcretePhys);
 };
 REGISTER_SERIALIZABLE(Law2_ScGeom_ConcretePhys_Concrete);
+
+// clang-format off
+class ConcreteForceFlush : public GlobalEngine {
+public:
+	void action() override;
+	YADE_CLASS_BASE_DOC_ATTRS(ConcreteForceFlush, GlobalEngine,
+		"Per-thread force buffers for :yref:`Law2_ScGeom_ConcretePhys_Concrete` (yade-concrete plugin). Place it right after "
+		":yref:`InteractionLoop`: it adds the step's buffered contact forces and torques to ``O.forces`` (one call per body) "
+		"and arms the buffers for the next step. With it the law writes its forces to arrays of its own thread instead of "
+		"calling ``O.forces.addForce`` four times per contact, which in YADE 2023.02a's OpenMP ForceContainer writes a "
+		"counter and a flag that all threads share (false sharing: at -j2 every contact pays for a cache line moving between "
+		"the cores; bench/README.md). Without this engine (never added, removed, or ``dead``) the law adds to ``O.forces`` "
+		"directly; the forces are the same up to the order of summation.",
+		((shared_ptr<Law2_ScGeom_ConcretePhys_Concrete>, law, , , "The law whose buffers this engine flushes (the one in InteractionLoop)."))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(ConcreteForceFlush);
 
 } // namespace yade

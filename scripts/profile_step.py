@@ -5,6 +5,7 @@
     callgrind_annotate --inclusive=yes cg.out | head -60
 
 The C25 compression scene at 2,000 spheres (the main job's law and engines), 230 steps after bonding.
+`--direct`: without the scene's ConcreteForceFlush, so that the law adds every contact force to O.forces itself.
 """
 import os
 import sys
@@ -15,6 +16,8 @@ from yade_concrete import params as P, scene
 from yade import O
 p = P.resolve(test="compression", n=2000, plots=False, progress=False)
 t = scene.LabTest(p, out=None, verbose=False)
+if "--direct" in sys.argv[1:]:
+    O.engines = [e for e in O.engines if e.label != "forceFlush"]
 O.run(200, True)   # past the start
 O.engines[-1].dead = True  # the sampler (Python) out of the profile
 O.run(30, True)

@@ -16,6 +16,9 @@ def parser(test):
     ap = argparse.ArgumentParser(prog=f"{test}.py", description=f"yade-concrete: the paper's {test} test as a YADE scene")
     ap.add_argument("--grade", default="C25", help="C20, C25 or C30 (default C25)")
     ap.add_argument("--law", default="concrete", help="concrete (ours, default), cohfrict or cpm")
+    ap.add_argument("--calibration", default=None, metavar="FOLDER",
+                    help="take the grade's material and model from FOLDER/<grade>.json (default: calibration/<grade>.json if it exists, "
+                         "else the provisional set), e.g. calibration/attempt-confinement-n2000")
     ap.add_argument("--preset", default=None, help="speed against accuracy: fast, balanced (the default) or accurate (bench/README.md); lab: the real 150 mm cylinder")
     ap.add_argument("--out", default=None, help="run folder (default runs/<test>-<grade>-<law>-n<N>-s<seed>-<time>)")
     ap.add_argument("--vtk", type=int, default=0, help="VTKRecorder period in steps (0: no VTK)")
@@ -33,6 +36,8 @@ def parser(test):
         ap.add_argument(P.cli_flag(name), dest=name, type=conv, default=None)
     ap.add_argument(P.cli_flag("confinement_signed"), dest="confinement_signed", action="store_const", const=True, default=None,
                     help="confinement option: the mean stress counts tensile contact forces too (see docs/strength_ratio.md)")
+    ap.add_argument(P.cli_flag("confinement_all_contacts"), dest="confinement_all_contacts", action="store_const", const=True, default=None,
+                    help="confinement option: the mean stress counts the platen contacts too (see docs/strength_ratio.md)")
     return ap
 
 

@@ -115,6 +115,7 @@ CPP_NAME = {
 LAW_OPTIONS = {
     "confinement_factor": ("Law2_ScGeom_ConcretePhys_Concrete", "confinementFactor"),  # beta; > 0 adds a ConcreteConfinement engine
     "confinement_signed": ("ConcreteConfinement", "signedStress"),  # sigma_m counts tensile forces too
+    "confinement_all_contacts": ("ConcreteConfinement", "allContacts"),  # sigma_m counts the platen contacts too
     "confinement_cap": ("Law2_ScGeom_ConcretePhys_Concrete", "confinementCap"),  # gain <= cap * limit (None: no cap)
     "weibull_modulus": ("Ip2_ConcreteMat_ConcreteMat_ConcretePhys", "weibullModulus"),  # 0: no scatter; weibullSeed = seed
     "rolling_friction": ("Law2_ScGeom_ConcretePhys_Concrete", "rollingFriction"),  # eta_r; 0: no rolling resistance
@@ -159,6 +160,7 @@ class Params:
     # optional sub-models of our law (LAW_OPTIONS; all off by default = the paper's law)
     confinement_factor: float = 0.0
     confinement_signed: bool = False
+    confinement_all_contacts: bool = False
     confinement_cap: float = None
     weibull_modulus: float = 0.0
     rolling_friction: float = 0.0
@@ -192,7 +194,8 @@ class Params:
     checkpoint_every: int = 0  # steps between checkpoints (O.save of the scene + the run's state) in the run folder; 0: none
     plots: bool = True
     progress: bool = True
-    calibrated: bool = False  # set when calibration/<grade>.json supplied the material
+    calibration: str = None  # folder of <grade>.json calibrations (None: calibration/ of the repository)
+    calibrated: bool = False  # set when <calibration>/<grade>.json supplied the material
 
     def as_dict(self):
         return dataclasses.asdict(self)
@@ -202,9 +205,13 @@ class ParamError(ValueError):
     """A bad argument: the message names the parameter and what is allowed."""
 
 
-def _calibration(grade):
-    path = os.path.join(calibration_dir(), f"{grade}.json")
+def _calibration(grade, folder=None):
+    if folder is not None and not os.path.isdir(folder):
+        raise ParamError(f"calibration (--calibration) {folder!r} is not a folder (of <grade>.json files written by scripts/calibrate.py)")
+    path = os.path.join(folder or calibration_dir(), f"{grade}.json")
     if not os.path.isfile(path):
+        if folder is not None:
+            raise ParamError(f"calibration (--calibration) {folder!r} has no {grade}.json")
         return None
     with open(path) as f:
         d = json.load(f)
@@ -240,7 +247,7 @@ def resolve(**kw):
         raise ParamError(f"unknown grade {p.grade!r} (--grade); known: {', '.join(GRADES)}")
     if p.law not in LAWS:
         raise ParamError(f"unknown law {p.law!r} (--law); known: {', '.join(LAWS)}")
-    cal = _calibration(p.grade)
+    cal = _calibration(p.grade, p.calibration)
     mat = dict(COMMON)
     mat.update(PROVISIONAL[p.grade])
     if cal:
@@ -285,8 +292,9 @@ def _validate(p):
     if p.joint_elements and (p.rolling_friction > 0 or p.confinement_factor > 0):
         raise ParamError(f"joint_elements ({cli_flag('joint_elements')}) replaces the rolling and confinement options: "
                          "do not combine it with rolling_friction or confinement_factor")
-    if not isinstance(p.confinement_signed, bool):
-        raise ParamError(f"confinement_signed ({cli_flag('confinement_signed')}) must be true or false, got {p.confinement_signed!r}")
+    for k in ("confinement_signed", "confinement_all_contacts"):
+        if not isinstance(getattr(p, k), bool):
+            raise ParamError(f"{k} ({cli_flag(k)}) must be true or false, got {getattr(p, k)!r}")
     if p.law != "concrete" and law_options_on(p):
         raise ParamError(f"{sorted(law_options_on(p))} are options of --law concrete only, not of {p.law!r}")
     _positive(p, ["young", "density", "radius", "aspect", "strain_rate", "bond_range", "dt_safety", "platen_young", "strain_limit",

@@ -46,6 +46,9 @@ CANDIDATES = {
     "conf1.0-signed": {"confinement_factor": 1.0, "confinement_signed": True},
     "conf1.2-signed": {"confinement_factor": 1.2, "confinement_signed": True},
     "conf1.0-signed-weibull1": {"confinement_factor": 1.0, "confinement_signed": True, "weibull_modulus": 1.0},
+    # session 3: the platen contacts counted in the particles' mean stress (ConcreteConfinement.allContacts)
+    "conf1.0-signed-allc-weibull1": {"confinement_factor": 1.0, "confinement_signed": True, "confinement_all_contacts": True,
+                                     "weibull_modulus": 1.0},
     "conf1.5-signed-cap4": {"confinement_factor": 1.5, "confinement_signed": True, "confinement_cap": 4.0},
     "conf2.0-signed": {"confinement_factor": 2.0, "confinement_signed": True},
     "conf2.0-signed-cap3": {"confinement_factor": 2.0, "confinement_signed": True, "confinement_cap": 3.0},
@@ -76,14 +79,21 @@ CANDIDATES = {
     "joint8": {"joint_elements": 8, "joint_radius": 1.0},
     "joint4-r0.5": {"joint_elements": 4, "joint_radius": 0.5},
     "joint4-weibull1": {"joint_elements": 4, "joint_radius": 1.0, "weibull_modulus": 1.0},
+    # checks of the periodic test only (periodic.py): half the strain rate; the frictionless growth (denser packing)
+    "conf1.0-signed-weibull1-rate0.25": {"confinement_factor": 1.0, "confinement_signed": True, "weibull_modulus": 1.0, "strain_rate": 0.25},
+    "conf1.0-signed-weibull1-grow0": {"confinement_factor": 1.0, "confinement_signed": True, "weibull_modulus": 1.0, "growth_friction": 0.0},
+    "plain-grow0": {"growth_friction": 0.0},
 }
 
 
 STUDY_LOADING = {"strain_rate": 0.5, "dt_safety": 0.8, "damping": 0.4}
 
 
+PERIODIC_TESTS = ("compression_periodic", "tension_periodic")  # periodic.TESTS: no platens, so no __pf in the run name
+
+
 def run_name(cand, test, n, seed, pf):
-    return f"{cand}__{test}__n{n}__s{seed}__pf{pf:g}"
+    return f"{cand}__{test}__n{n}__s{seed}" + ("" if pf is None else f"__pf{pf:g}")
 
 
 def run_path(cand, test, n, seed, pf, results=RESULTS):
@@ -92,6 +102,8 @@ def run_path(cand, test, n, seed, pf, results=RESULTS):
 
 def run(cand, test, n=800, seed=1, platen_friction=30.0, options=None, results=RESULTS, force=False, timeout=3600):
     """One run in a fresh process; returns its result dict (read from the JSON if it exists already)."""
+    if test in PERIODIC_TESTS:
+        platen_friction = None  # no platens
     path = run_path(cand, test, n, seed, platen_friction, results)
     if os.path.isfile(path) and not force:
         with open(path) as f:
@@ -108,8 +120,9 @@ def run(cand, test, n=800, seed=1, platen_friction=30.0, options=None, results=R
         raise RuntimeError(f"run {run_name(cand, test, n, seed, platen_friction)} failed ({r.returncode}): {r.stderr[-3000:]}")
     with open(path) as f:
         res = json.load(f)
+    key = next(k for k in ("fc_MPa", "ft_MPa", "ft_direct_MPa") if k in res)
     print(f"[ratio] {run_name(cand, test, n, seed, platen_friction)}: "
-          f"{'fc' if test == 'compression' else 'ft'} = {res.get('fc_MPa') or res.get('ft_MPa'):.3f} MPa, {res['stop_reason']}, "
+          f"{key[:-4]} = {res[key]:.3f} MPa, {res['stop_reason']}, "
           f"{res['steps']} steps, {time.time() - t0:.0f} s", flush=True)
     return res
 
@@ -129,6 +142,10 @@ def _worker(job):
     # the study's loading is pinned (strain rate 0.5/s, dt_safety 0.8, damping 0.4: every run of the table), not taken
     # from the default preset, which may change with the speed-accuracy study
     loading = {k: opts.get(k, v) for k, v in STUDY_LOADING.items()}
+    if job["test"] in PERIODIC_TESTS:  # the platen-free material test (periodic.py), the same material and loading
+        from . import periodic
+
+        return periodic.study_worker(job, mat, loading)
     p = P.resolve(test=job["test"], n=job["n"], seed=job["seed"], platen_friction=job["platen_friction"], plots=False, progress=False,
                   grade="C25", **dict(dict(opts, **loading), **mat))
     t0 = time.time()
@@ -203,6 +220,8 @@ def aggregate(runs):
     PLATENS) over seeds."""
     rows = {}
     for r in runs:
+        if r["test"] not in ("compression", "brazilian"):  # the periodic tests have their own table (periodic_rows)
+            continue
         pf = r["platen_friction"]
         if r["test"] == "brazilian":
             match = [c for c, b in PLATENS.items() if b == pf]
@@ -332,6 +351,32 @@ def study(plan=PLAN, results=RESULTS, only_n=None):
                     run(cand, "brazilian", n=n, seed=seed, platen_friction=PLATENS[pf], results=results)
 
 
+# the platen-free material test (periodic.py): (candidates, N, seeds, tests), in the order it runs
+PERIODIC_PLAN = [
+    (["plain", "conf1.0-signed-weibull1"], 2000, [1, 2, 3], ["compression_periodic"]),
+    # the other candidates have cylinder runs at N 800 only (seed 1): compared there, with plain and the best at N 800 too
+    (["plain", "weibull1", "conf1.0-signed", "roll1.0-weibull1", "conf1.0-signed-weibull1"], 800, [1], ["compression_periodic"]),
+    # direct tension (ft_direct) of the same cells
+    (["plain", "conf1.0-signed-weibull1"], 2000, [1, 2, 3], ["tension_periodic"]),
+    # checks: seed spread at N 800, cell size (N 10000), strain rate, packing density (frictionless growth)
+    (["conf1.0-signed-weibull1"], 800, [2, 3], ["compression_periodic"]),
+    (["plain"], 10000, [1], ["compression_periodic"]),
+    (["conf1.0-signed-weibull1-rate0.25"], 800, [1], ["compression_periodic"]),
+    (["plain-grow0", "conf1.0-signed-weibull1-grow0"], 2000, [1], ["compression_periodic"]),
+]
+
+
+def study_periodic(plan=PERIODIC_PLAN, results=RESULTS, only_n=None):
+    core_bonds(results=results)
+    for cands, n, seeds, tests in plan:
+        if only_n and n not in only_n:
+            continue
+        for cand in cands:
+            for test in tests:
+                for seed in seeds:
+                    run(cand, test, n=n, seed=seed, results=results)
+
+
 def _row(rows, cand, n, pf):
     for r in rows:
         if r["candidate"] == cand and r["n"] == n and r["platen_friction"] == pf:
@@ -429,10 +474,49 @@ per-step cost):
 """, cost_table(rows), "\n"]
     txt.append(conclusions(rows, best))
     txt.append(session2(rows))
+    txt.append(periodic_section(runs, rows, results, best))
+    txt.append(session3(rows, best))
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "w") as f:
         f.write("".join(txt))
     return path
+
+
+def session3(rows, best):
+    """Session 3: the end-layer hypothesis (allContacts) and where issue 10 stands; figures read from the rows."""
+    def fc(c, pf):
+        r = _row(rows, c, 800, pf)
+        return None if r is None else r["fc"][0]
+
+    def ends(c, pf):
+        r = _row(rows, c, 800, pf)
+        return None if r is None else 100 * float(np.mean([e["pre_peak"]["frac_end_fifths"] for e in r["ev_c"]]))
+
+    allc = "conf1.0-signed-allc-weibull1"
+    a, b = fc(allc, 0.0), fc(best, 0.0)
+    ea, eb = ends(allc, 0.0), ends(best, 0.0)
+    if None in (a, b, ea, eb):
+        return "\n## Session 3\n(the allContacts run is missing)\n"
+    return f"""
+## Session 3: the end layer, and where issue 10 stands
+
+**Is the frictionless loss our confinement's blind spot at the ends?** `ConcreteConfinement` counted only
+ConcretePhys contacts, so a sphere touching a platen missed its largest force and looked less confined than its
+neighbours. `confinement_all_contacts` (`ConcreteConfinement.allContacts`, test
+`test_mean_stress_counts_the_platen_when_asked`) counts the platen contacts too (branch R - u). Against
+frictionless platens (N 800, seed 1) {allc} gives fc' {a:.1f} MPa against {b:.1f} without it, with
+{ea:.0f} % of the pre-peak breaks in the end fifths against {eb:.0f} %: the breaks move a little away from the ends,
+the strength does not move. The end layer's weakness is not in how its stress is counted; it is the rough, free end
+of a bonded packing under a rigid frictionless plate, which the platen-free cell above does not have.
+
+**Where this leaves issue 10.** The periodic cell is the platen-free measure of the material: for the paper's law
+and for {best} it is at or above the frictional cylinder, far above the frictionless one, so the frictional
+cylinder does not owe its strength to platen confinement and the frictionless cylinder under-measures by end
+crushing. The issue's guard in its letter (the same fc' against frictional and frictionless platens within a stated
+spread) is still not met: the two cylinders differ by the amounts in the table above. With frictional platens as
+in the lab, {best} is the model the calibration uses (calibration/README.md, session 3), and the README says which
+model matches which numbers.
+"""
 
 
 def conclusions(rows, best):
@@ -730,6 +814,265 @@ def core_density(cands=CORE, n=800, seed=1, results=RESULTS):
     with open(os.path.join(results, "core_density.json"), "w") as f:
         json.dump(dict(n=n, seed=seed, margin_radii=3.0, fractions=out), f, indent=1)
     return out
+
+
+def core_bonds(n=2000, seeds=(1, 2, 3), bond_range=1.5, results=RESULTS):
+    """Bonds per sphere of the cylinder compression packings (whole and core, periodic.cylinder_core_bonds), the
+    figure the periodic cell is compared with. Writes core_bonds.json; the packings are the study's (cached)."""
+    from . import params as P, periodic, specimen
+
+    out = {}
+    for s in seeds:
+        pk = specimen.get_packing(P.resolve(test="compression", n=n, seed=s), verbose=False)
+        out[str(s)] = periodic.cylinder_core_bonds(pk, bond_range)
+    res = dict(n=n, bond_range=bond_range, margin_radii=3.0, seeds=out, whole=float(np.mean([v["whole"] for v in out.values()])),
+               core=float(np.mean([v["core"] for v in out.values()])))
+    os.makedirs(results, exist_ok=True)
+    with open(os.path.join(results, "core_bonds.json"), "w") as f:
+        json.dump(res, f, indent=1)
+    return res
+
+
+# ---- the platen-free material test (periodic cell) ----------------------------------------------------------------
+
+def periodic_rows(runs, rows):
+    """One row per (candidate, N, periodic test): the periodic runs over seeds beside the cylinder rows of the same
+    candidate and N (frictional 30 deg and frictionless 0 deg platens) and the splitting ft (30 deg) of the same seeds."""
+    per = {}
+    split = {}
+    for r in runs:
+        if r["test"] in PERIODIC_TESTS:
+            per.setdefault((r["candidate"], r["n_req"], r["test"]), {})[r["seed"]] = r
+        elif r["test"] == "brazilian" and r["platen_friction"] == PLATENS[30.0]:
+            split[(r["candidate"], r["n_req"], r["seed"])] = r
+    out = []
+    for (cand, n, test), S in sorted(per.items(), key=lambda kv: (kv[0][1], kv[0][2], list(CANDIDATES).index(kv[0][0]) if kv[0][0] in CANDIDATES else 99)):
+        seeds = sorted(S)
+        key = "fc_MPa" if test == "compression_periodic" else "ft_direct_MPa"
+        vals = [S[s][key] for s in seeds]
+        ft_s = [split[(cand, n, s)]["ft_MPa"] if (cand, n, s) in split else math.nan for s in seeds]
+        ok_ratio = [(a, b) for a, b in zip(vals, ft_s) if np.isfinite(b)]
+        pre = [S[s]["events"].get("pre_peak", {}) for s in seeds]
+        pre = [e for e in pre if e.get("n")]
+        evm = (lambda k: float(np.mean([e[k] for e in pre])) if pre else math.nan)  # noqa: E731
+        out.append(dict(candidate=cand, n=n, test=test, seeds=seeds, options=S[seeds[0]]["options"], strength=_ms(vals),
+                        ft=_ms([b for _, b in ok_ratio]), ratio=_ms([a / b for a, b in ok_ratio]), ratio_seeds=len(ok_ratio),
+                        E=_ms([S[s]["E_GPa"] for s in seeds]), nu=_ms([S[s].get("poisson_40", math.nan) for s in seeds]),
+                        bpp=_ms([S[s]["coordination"] for s in seeds]),
+                        cross=_ms([S[s]["bonds_cross_boundary"] / S[s]["bonds_initial"] for s in seeds]),
+                        phi=_ms([S[s]["solid_fraction"] for s in seeds]), steps=_ms([S[s]["steps"] for s in seeds])[0],
+                        wall=_ms([S[s]["wall_s"] for s in seeds])[0], lateral=float(max(S[s]["lateral_stress_max_rel"] for s in seeds)),
+                        drop=_ms([_drop(S[s]) for s in seeds])[0], failed=all(S[s]["failed"] for s in seeds),
+                        stops=sorted({S[s]["stop_reason"] for s in seeds}), eps_peak=_ms([S[s]["eps_peak"] for s in seeds]),
+                        ev=dict(frac_of_bonds=evm("frac_of_bonds"), frac_tension=evm("frac_tension"), mean_cos_load=evm("mean_cos_load")),
+                        cyl30=_row(rows, cand, n, 30.0), cyl0=_row(rows, cand, n, 0.0)))
+    return out
+
+
+SPREAD_FLOOR = 0.03  # the smallest spread (CV) two strengths are compared with (a single seed has no CV of its own)
+
+
+def _position(r):
+    """Where fc' periodic lies between the cylinder's frictionless (0) and frictional (1) fc'."""
+    a, b = r["cyl0"], r["cyl30"]
+    if not (a and b) or b["fc"][0] == a["fc"][0]:
+        return math.nan
+    return (r["strength"][0] - a["fc"][0]) / (b["fc"][0] - a["fc"][0])
+
+
+def periodic_table(prow):
+    head = ("| candidate | N | seeds | fc' periodic [MPa] | fc' cylinder, frictional 30 deg [MPa] | fc' cylinder, frictionless 0 deg [MPa] | "
+            "position (0 = frictionless, 1 = frictional) | ft splitting 30 deg [MPa] | fc' periodic / ft | fc'/ft cylinder 30 / 0 deg | "
+            "E periodic [GPa] | E cylinder 30 deg [GPa] | nu periodic (at 40 %) | bonds/sphere (through the cell faces) | solid fraction | "
+            "eps at peak periodic | steps | wall [s] | largest lateral stress / peak (up to the peak) | lowest post-peak stress / peak | post-peak drop |\n|"
+            + "---|" * 21)
+    out = [head]
+    for r in prow:
+        if r["test"] != "compression_periodic":
+            continue
+        c30, c0 = r["cyl30"], r["cyl0"]
+        f = lambda row, k, nd=1: _fmt(*row[k], nd) if row else "-"  # noqa: E731
+        nf = lambda row: "" if not row or row["failed_c"] else " (no failure)"  # noqa: E731
+        cyl_ratio = lambda row: f"{row['ratio'][0]:.1f}" if row else "-"  # noqa: E731
+        rat = _fmt(*r["ratio"], 1) + ("" if r["ratio_seeds"] == len(r["seeds"]) else f" ({r['ratio_seeds']} seed{'' if r['ratio_seeds'] == 1 else 's'})")
+        out.append(f"| {r['candidate']} | {r['n']} | {len(r['seeds'])} | {_fmt(*r['strength'], 1)}{'' if r['failed'] else ' (no failure: not a strength)'} | "
+                   f"{f(c30, 'fc')}{nf(c30)} | {f(c0, 'fc')}{nf(c0)} | {_fmt(_position(r), 0, 2)} | {_fmt(*r['ft'], 2)} | {rat} | "
+                   f"{cyl_ratio(c30)} / {cyl_ratio(c0)} | "
+                   f"{_fmt(*r['E'], 1)} | {f(c30, 'E')} | {r['nu'][0]:.2f} | {r['bpp'][0]:.2f} ({100 * r['cross'][0]:.0f} %) | {r['phi'][0]:.3f} | "
+                   f"{r['eps_peak'][0]:.2e} | {r['steps']:.0f} | {r['wall']:.0f} | {r['lateral']:.3f} | {r['drop']:.2f} | "
+                   f"{'yes' if r['failed'] else 'NO: ' + '; '.join(r['stops'])} |")
+    return "\n".join(out)
+
+
+def periodic_events_table(prow):
+    out = ["| candidate | N | test | bonds broken before the peak [% of bonds] | in tension [%] | mean abs cos(bond, load axis) | "
+           "cylinder 30 deg: broken before the peak [%] / abs cos | cylinder 0 deg: broken before the peak [%] / end fifths [%] |", "|---|---|---|---|---|---|---|---|"]
+    for r in prow:
+        e = r["ev"]
+        if not np.isfinite(e["frac_of_bonds"]):
+            continue
+
+        def cyl(row, k2, scale):
+            pre = [x.get("pre_peak", {}) for x in row["ev_c"]] if row else []
+            pre = [x for x in pre if x.get("n")]
+            if not pre:
+                return "-"
+            return f"{100 * np.mean([x['frac_of_bonds'] for x in pre]):.1f} / {scale * np.mean([x[k2] for x in pre]):.{0 if scale == 100 else 2}f}"
+        comp = r["test"] == "compression_periodic"
+        out.append(f"| {r['candidate']} | {r['n']} | {r['test']} | {100 * e['frac_of_bonds']:.1f} | {100 * e['frac_tension']:.0f} | {e['mean_cos_load']:.2f} | "
+                   f"{cyl(r['cyl30'], 'mean_cos_load', 1) if comp else '-'} | {cyl(r['cyl0'], 'frac_end_fifths', 100) if comp else '-'} |")
+    return "\n".join(out)
+
+
+def tension_table(prow):
+    out = ["| candidate | N | seeds | ft direct, periodic [MPa] | ft splitting 30 deg [MPa] | ft direct / ft splitting | fc' periodic / ft direct | "
+           "E in tension [GPa] | steps | wall [s] | post-peak drop |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    comp = {(r["candidate"], r["n"]): r for r in prow if r["test"] == "compression_periodic"}
+    for r in prow:
+        if r["test"] != "tension_periodic":
+            continue
+        c = comp.get((r["candidate"], r["n"]))
+        out.append(f"| {r['candidate']} | {r['n']} | {len(r['seeds'])} | {_fmt(*r['strength'], 2)} | {_fmt(*r['ft'], 2)} | "
+                   f"{r['strength'][0] / r['ft'][0]:.2f} | {(c['strength'][0] / r['strength'][0]) if c else math.nan:.1f} | {_fmt(*r['E'], 1)} | "
+                   f"{r['steps']:.0f} | {r['wall']:.0f} | {'yes' if r['failed'] else 'NO'} |")
+    return "\n".join(out) if len(out) > 2 else "(no periodic tension run yet)"
+
+
+def periodic_section(runs, rows, results=RESULTS, best="conf1.0-signed-weibull1"):
+    """## Platen-free compression (periodic cell): the tables and what they mean (every figure from the runs)."""
+    prow = periodic_rows(runs, rows)
+    if not prow:
+        return ""
+    cpath = os.path.join(results, "core_bonds.json")
+    cb = json.load(open(cpath)) if os.path.isfile(cpath) else None
+    get = lambda c, n=2000, test="compression_periodic": next((r for r in prow if r["candidate"] == c and r["n"] == n and r["test"] == test), None)  # noqa: E731
+    pl, bs = get("plain"), get(best)
+
+    def within(x, y):
+        """x and y (mean, CV) agree within the spread: |x/y - 1| <= 2 x the larger CV (at least 3 %, one seed's noise)."""
+        return abs(x[0] / y[0] - 1) <= 2 * max(x[1], y[1], SPREAD_FLOOR)
+
+    def says(r):
+        if r is None:
+            return "(not run)"
+        c30, c0 = r["cyl30"], r["cyl0"]
+        txt = (f"fc' {_fmt(*r['strength'], 1)} MPa in the periodic cell ({len(r['seeds'])} seeds), against {_fmt(*c30['fc'], 1) if c30 else '?'} "
+               f"(frictional) and {_fmt(*c0['fc'], 1) if c0 else '?'} (frictionless) in the cylinder")
+        if not (c30 and c0):
+            return txt
+        return txt + (f" (periodic / frictional {r['strength'][0] / c30['fc'][0]:.2f}, periodic / frictionless {r['strength'][0] / c0['fc'][0]:.2f}, "
+                      f"position {_position(r):.2f})")
+
+    def verdict(r):
+        """What the periodic fc' says about the cylinder's two platens, by the spread rule of `within`."""
+        if r is None:
+            return "not measured"
+        c30, c0 = r["cyl30"], r["cyl0"]
+        if not (c30 and c0):
+            return "no cylinder rows to compare"
+        p = r["strength"]
+        if within(p, c30["fc"]):
+            return ("the periodic fc' equals the frictional cylinder's within the spread: the frictional platens measure the material, "
+                    "and the frictionless cylinder's loss is the end artifact")
+        if p[0] > c30["fc"][0]:
+            return (f"the periodic fc' is above even the frictional cylinder's ({100 * (p[0] / c30['fc'][0] - 1):+.0f} %, beyond the spread): "
+                    "the frictional-platen strength is not platen confinement, the frictionless cylinder's loss is an end artifact, and the "
+                    "cylinder with frictional platens still measures less than the platen-free material")
+        if within(p, c0["fc"]) or p[0] < c0["fc"][0]:
+            return "the periodic fc' is the frictionless cylinder's: the frictional-platen gain is platen confinement, not material strength"
+        x = _position(r)
+        return (f"the periodic fc' lies between the two cylinders (position {x:.2f}): part of the frictional gain is platen confinement, "
+                "part of the frictionless loss is the ends")
+
+    def goal(r):
+        if r is None or not r["cyl30"]:
+            return "not measured"
+        ok_ratio = r["ratio"][0] >= 20
+        ok_e = 20 <= r["E"][0] <= 35
+        return (f"fc'_periodic/ft {_fmt(*r['ratio'], 1)} ({'>=' if ok_ratio else '<'} 20), E {_fmt(*r['E'], 1)} GPa "
+                f"({'in' if ok_e else 'outside'} 20-35), {'a post-peak drop' if r['failed'] else 'no failure'} in the periodic test")
+
+    def tension(c):
+        t, r = get(c, test="tension_periodic"), get(c)
+        if t is None:
+            return ""
+        return (f" {c}: ft_direct {_fmt(*t['strength'], 2)} MPa ({len(t['seeds'])} seeds) against the splitting ft {_fmt(*t['ft'], 2)}"
+                f" (ratio {t['strength'][0] / t['ft'][0]:.2f}), fc'_periodic/ft_direct {r['strength'][0] / t['strength'][0]:.1f}"
+                f"{'' if t['failed'] else ' (NO failure in tension)'}." if r else "")
+
+    guard = ""
+    if bs and bs["cyl30"] and bs["cyl0"]:
+        a, b = bs["cyl30"]["fc"], bs["cyl0"]["fc"]
+        guard = (f" **The guard.** In its letter (one fc' against frictional and frictionless platens within the spread) it still fails for {best}: "
+                 f"the two cylinders differ by {100 * (b[0] / a[0] - 1):+.0f} % against seed spreads of {100 * a[1]:.0f} % and {100 * b[1]:.0f} %. "
+                 f"The periodic cell, the reference without platens, says which of the two measures the model's material: fc'_periodic / "
+                 f"fc'_30deg = {bs['strength'][0] / a[0]:.2f}, fc'_periodic / fc'_0deg = {bs['strength'][0] / b[0]:.2f}; by the spread rule "
+                 f"(agreement = within 2 x the larger seed CV, at least {100 * SPREAD_FLOOR:.0f} %) the frictional cylinder "
+                 f"{'agrees' if within(bs['strength'], a) else 'does not agree'} with it and the frictionless one "
+                 f"{'agrees' if within(bs['strength'], b) else 'does not agree'}.")
+    tens = tension("plain") + tension(best)
+    tens = (" **Direct tension** of the same cells:" + tens) if tens else " (The periodic direct tension was not run.)"
+    spread = ""
+    if bs and bs["cyl30"]:
+        a, b = bs["strength"][0], bs["cyl30"]["fc"][0]
+        spread = (f" Between the periodic cell and the frictional cylinder the best model's fc' differs by {100 * (a / b - 1):+.0f} %, "
+                  f"with seed spreads (CV) of {100 * bs['strength'][1]:.0f} % (periodic) and {100 * bs['cyl30']['fc'][1]:.0f} % (cylinder);"
+                  f" against the frictionless cylinder by {100 * (a / bs['cyl0']['fc'][0] - 1):+.0f} %." if bs["cyl0"] else "")
+    # N 800 (one seed): the other candidates, each by the same rule
+    n800 = "; ".join(f"{r['candidate']} {r['strength'][0]:.1f} against {r['cyl30']['fc'][0]:.1f} / {r['cyl0']['fc'][0]:.1f} "
+                     f"(frictional / frictionless): {'= frictional' if within(r['strength'], r['cyl30']['fc']) else '> frictional' if r['strength'][0] > r['cyl30']['fc'][0] else '= frictionless' if within(r['strength'], r['cyl0']['fc']) else 'between'}"
+                     for r in prow if r["n"] == 800 and r["test"] == "compression_periodic" and r["cyl30"] and r["cyl0"])
+    n800 = (f" At N 800 (seeds as in the table, the cylinders there one seed each; spread rule as below): {n800}." if n800 else "")
+
+    def size(c):
+        rs = sorted((r for r in prow if r["candidate"] == c and r["test"] == "compression_periodic"), key=lambda r: r["n"])
+        return ", ".join(f"{_fmt(*r['strength'], 1)} MPa at N {r['n']} ({len(r['seeds'])} seed{'s' if len(r['seeds']) > 1 else ''})" for r in rs)
+    checks = [f"cell size: plain {size('plain')}; {best} {size(best)}"]
+    one = {(r["candidate"], r["n_req"], r["seed"]): r for r in runs if r["test"] == "compression_periodic"}
+    for c, what in ((best + "-rate0.25", "half the strain rate (0.25/s)"), (best + "-grow0", "the frictionless growth"), ("plain-grow0", "the frictionless growth")):
+        base_c = c.split("-rate")[0].split("-grow")[0]
+        pairs = [(r, one[(base_c, r["n_req"], r["seed"])]) for k, r in sorted(one.items()) if k[0] == c and (base_c, r["n_req"], r["seed"]) in one]
+        for r, b in pairs:  # the same seed and N, the base candidate's run
+            checks.append(f"{base_c} with {what}: {r['fc_MPa']:.1f} MPa at N {r['n_req']} seed {r['seed']} against {b['fc_MPa']:.1f} "
+                          f"(solid fraction {r['solid_fraction']:.3f} against {b['solid_fraction']:.3f}, bonds/sphere {r['coordination']:.2f} against "
+                          f"{b['coordination']:.2f}, E {r['E_GPa']:.1f} against {b['E_GPa']:.1f} GPa)")
+    checks = " **Checks of the periodic test**: " + "; ".join(checks) + "."
+    core_txt = (f"The cylinders' packings (N {cb['n']}, seeds {', '.join(cb['seeds'])}) have {cb['whole']:.2f} bonds per sphere over the whole specimen "
+                f"and {cb['core']:.2f} in the core (centres more than {cb['margin_radii']:g} R from every face; `ratio.core_bonds`, "
+                "results/strength_ratio/core_bonds.json)" if cb else "The cylinders' core bond count was not measured")
+    g0 = [r["solid_fraction"] for r in runs if r["test"] in PERIODIC_TESTS and r.get("growth_friction") == 0.0]
+    g0 = f"{np.mean(g0):.3f} (measured, the `-grow0` rows)" if g0 else "more (not measured here)"
+    txt = [f"""
+## Platen-free compression (periodic cell)
+
+The material without platens or ends (`py/yade_concrete/periodic.py`, test `compression_periodic`, `{CMD} --periodic`):
+N spheres of R = 2 mm in a cubic periodic cell, grown to jamming with the cylinders' protocol (2 deg friction during
+the growth, which gives the density of the cylinders' core; frictionless the cell packs to {g0}), bonded exactly as the
+cylinders (same material, Ip2, Law2 options, ConcreteConfinement, Weibull seed = packing seed; one bonding step at
+bond range 1.5). Axis z is strain-controlled at 0.5/s by PeriTriaxController (dynCell; lateral x, y stress-controlled to
+zero), damping 0.4, dt = 0.8 x the stable step; stress from the cell (Shop::getStress), strain 1 - F_zz of O.cell.trsf;
+fc' = the peak, E the chord 10-40 % of it (measure.chord_modulus, as the cylinders' gauge E), stop at half the peak after
+it, or at strain 0.01 (no strength). No platen: no platen friction or stiffness to report; the cylinder columns are the
+rows of the main table (platens FrictMat E = 200 GPa, poisson 0.3, friction as stated; splitting ft 2P/(pi L D) at 30 deg).
+The ratio column is per seed fc'_periodic(seed) / ft(seed) over the seeds that have both. "position" is
+(fc'_periodic - fc'_0deg) / (fc'_30deg - fc'_0deg). {core_txt}; the periodic cell, which is all core, has the bond count in
+the table (the share in brackets are bonds made through the cell faces, counted as interactions with cellDist != 0).
+"largest lateral stress / peak" checks the control: the lateral stresses stay that close to zero up to the peak.
+
+""", periodic_table(prow), """
+
+Break events before the peak (seed means; the cylinder columns from the main runs):
+
+""", periodic_events_table(prow), """
+
+Direct tension of the same cell (`tension_periodic`: axis z pulled at 0.5/s, lateral stresses zero, strain limit 0.002):
+
+""", tension_table(prow), f"""
+
+**What it says** (N 2000, 3 seeds). Plain law: {says(pl)}: {verdict(pl)}. {best}: {says(bs)}: {verdict(bs)}.{n800}
+Against the issue's goal in the periodic cell, {best}: {goal(bs)}.{spread}{guard}{checks}{tens}
+"""]
+    return "".join(txt)
 
 
 BENCH = ["plain", "roll1.0", "conf1.0-signed-weibull1"]

@@ -39,6 +39,29 @@ def tick():
         _current.sample()
 
 
+def concrete_functors(p):
+    """(Ig2, Ip2, Law2, ConcreteConfinement or None) of law "concrete" with p's optional sub-models
+    (params.LAW_OPTIONS, all off by default), bonding within p.bond_range at the first step."""
+    import yade.wrapper as w
+
+    ig2 = w.Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=p.bond_range, label="ig2ss")
+    ip2 = w.Ip2_ConcreteMat_ConcreteMat_ConcretePhys(cohesiveThresholdIter=10, label="ip2")
+    law = w.Law2_ScGeom_ConcretePhys_Concrete(recordEvents=True, label="law")
+    conf = None
+    if p.weibull_modulus > 0:
+        ip2.weibullModulus, ip2.weibullSeed = float(p.weibull_modulus), int(p.seed)
+    if p.rolling_friction > 0:
+        law.rollingFriction, law.rollingStiffness = float(p.rolling_friction), float(p.rolling_stiffness)
+    if p.joint_elements > 0:
+        law.jointElements, law.jointRadius = int(p.joint_elements), float(p.joint_radius)
+    if p.confinement_factor > 0:
+        conf = w.ConcreteConfinement(signedStress=bool(p.confinement_signed), allContacts=bool(p.confinement_all_contacts), label="confinement")
+        law.confinement, law.confinementFactor = conf, float(p.confinement_factor)
+        if p.confinement_cap is not None:
+            law.confinementCap = float(p.confinement_cap)
+    return ig2, ip2, law, conf
+
+
 class LabTest:
     def __init__(self, p, out=None, verbose=True):
         from yade import O, utils
@@ -94,21 +117,9 @@ class LabTest:
             ip2 = w.Ip2_CpmMat_CpmMat_CpmPhys(cohesiveThresholdIter=10, label="ip2")
             law = w.Law2_ScGeom_CpmPhys_Cpm(label="law")
         else:
-            ig2 = w.Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=rb, label="ig2ss")
-            ip2 = w.Ip2_ConcreteMat_ConcreteMat_ConcretePhys(cohesiveThresholdIter=10, label="ip2")
-            law = w.Law2_ScGeom_ConcretePhys_Concrete(recordEvents=True, label="law")
-            # optional sub-models (params.LAW_OPTIONS), off by default
-            if p.weibull_modulus > 0:
-                ip2.weibullModulus, ip2.weibullSeed = float(p.weibull_modulus), int(p.seed)
-            if p.rolling_friction > 0:
-                law.rollingFriction, law.rollingStiffness = float(p.rolling_friction), float(p.rolling_stiffness)
-            if p.joint_elements > 0:
-                law.jointElements, law.jointRadius = int(p.joint_elements), float(p.joint_radius)
-            if p.confinement_factor > 0:
-                self.confinement = w.ConcreteConfinement(signedStress=bool(p.confinement_signed), label="confinement")
-                law.confinement, law.confinementFactor = self.confinement, float(p.confinement_factor)
-                if p.confinement_cap is not None:
-                    law.confinementCap = float(p.confinement_cap)
+            ig2, ip2, law, conf = concrete_functors(p)
+            if conf is not None:
+                self.confinement = conf
         self.bo1 = w.Bo1_Sphere_Aabb(aabbEnlargeFactor=rb, label="bo1s")
         self.ig2, self.ip2, self.law = ig2, ip2, law
         self.newton = w.NewtonIntegrator(damping=p.damping, label="newton")
@@ -118,6 +129,7 @@ class LabTest:
         ] + ([self.confinement] if getattr(self, "confinement", None) is not None else []) + [
             w.InteractionLoop([ig2, w.Ig2_Wall_Sphere_ScGeom()], [ip2, w.Ip2_FrictMat_FrictMat_FrictPhys()],
                               [law, w.Law2_ScGeom_FrictPhys_CundallStrack()]),
+        ] + ([w.ConcreteForceFlush(law=law, label="forceFlush")] if p.law == "concrete" else []) + [  # per-thread force sums
             self.newton,
             w.PyRunner(iterPeriod=p.sample_every, command="import yade_concrete.scene as _s; _s.tick()", label="sampler"),
         ]

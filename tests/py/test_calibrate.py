@@ -30,3 +30,26 @@ def test_default_resolution_is_the_balanced_preset():
     from yade_concrete import params as P
 
     assert C.Setup().n == P.PRESETS["balanced"]["compression"]["n"]
+
+
+def test_a_calibration_folder_supplies_the_grade(tmp_path):
+    """--calibration FOLDER: FOLDER/<grade>.json gives the material, the law options and the default n; an explicit
+    option still wins; a missing folder or grade file is an error that names --calibration."""
+    import json
+
+    import pytest
+
+    from yade_concrete import params as P
+
+    cal = {"material": {"young": 26.5e9, "tensile_strength": 3.6e6, "cohesion": 3.6e6, "poisson": 0.2},
+           "model": {"confinement_factor": 1.05, "confinement_signed": True, "weibull_modulus": 1.0}, "resolution": {"n": 2000}}
+    (tmp_path / "C25.json").write_text(json.dumps(cal))
+    p = P.resolve(test="compression", grade="C25", calibration=str(tmp_path))
+    assert p.calibrated and p.young == 26.5e9 and p.tensile_strength == 3.6e6 and p.cohesion == 3.6e6
+    assert (p.confinement_factor, p.confinement_signed, p.weibull_modulus, p.n) == (1.05, True, 1.0, 2000)
+    q = P.resolve(test="compression", grade="C25", calibration=str(tmp_path), n=800, young=30e9)
+    assert q.n == 800 and q.young == 30e9 and q.confinement_factor == 1.05
+    for bad, what in ((str(tmp_path / "nowhere"), "not a folder"), (str(tmp_path), "no C20.json")):
+        with pytest.raises(P.ParamError, match=what) as e:
+            P.resolve(test="compression", grade="C20" if what.startswith("no") else "C25", calibration=bad)
+        assert "--calibration" in str(e.value)

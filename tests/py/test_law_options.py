@@ -50,6 +50,39 @@ def test_signed_mean_stress_counts_tension(signed):
     assert conf.meanStress[A] == pytest.approx(want, rel=1e-9)
 
 
+@pytest.mark.parametrize("all_contacts", [False, True])
+def test_mean_stress_counts_the_platen_when_asked(all_contacts):
+    """Spheres A and B, bonded side by side, pressed by a wall (a FrictMat platen) moved down by delta onto them:
+    each platen force Fw = kn delta reaches its sphere's mean stress, Fw (R - delta) / (4 pi R^3), only with
+    allContacts (the unloaded A-B bond adds nothing); the wall gets no share."""
+    from yade.wrapper import FrictMat
+
+    m = material(tensileStrength=1e12, cohesion=1e12)
+    pm = O.materials.append(FrictMat(young=2 * E, poisson=0.3, frictionAngle=0, density=7800))
+    A, B = (O.bodies.append(utils.sphere(p, R, material=m, fixed=True)) for p in [(0, 0, 0), (2 * R, 0, 0)])
+    W = O.bodies.append(utils.wall(R, axis=2, sense=-1, material=pm))
+    engines(1.05)
+    conf = ConcreteConfinement(signedStress=True, allContacts=all_contacts)
+    O.engines = O.engines[:2] + [conf] + O.engines[2:]
+    O.dt = 1e-7
+    bond_first_step(1.05)
+    delta = 2e-6
+    O.bodies[W].state.vel = (0, 0, -delta / (100 * O.dt))
+    O.run(100, True)
+    O.bodies[W].state.vel = (0, 0, 0)
+    O.run(2, True)
+    iw = O.interactions[W, A]
+    assert iw.geom.penetrationDepth == pytest.approx(delta, rel=1e-6)
+    fw = iw.phys.normalForce.norm()
+    # Ip2_FrictMat_FrictMat_FrictPhys: kn = 2 E1 R1 E2 R2 / (E1 R1 + E2 R2), the wall's "radius" is the sphere's
+    kn = 2 * (2 * E * R) * (E * R) / (2 * E * R + E * R)
+    assert fw == pytest.approx(kn * delta, rel=1e-6)
+    want = fw * (R - delta) / (4 * math.pi * R**3) if all_contacts else 0.0
+    assert conf.meanStress[A] == pytest.approx(want, rel=1e-9, abs=1e-6)
+    assert conf.meanStress[B] == pytest.approx(want, rel=1e-9, abs=1e-6)
+    assert conf.meanStress[W] == 0.0  # a wall has no volume: it gets no share
+
+
 def test_confinement_cap_limits_the_gain():
     """The confined A-D bond of test_law's confinement test, with a cap 0.25: it breaks at 1.25 T R^2, not at
     T R^2 + beta R^2 sigma (which is > 1.5 T R^2 there)."""

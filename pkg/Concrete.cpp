@@ -355,7 +355,9 @@ bool Law2_ScGeom_ConcretePhys_Concrete::buffersLive()
 				const ConcreteForceFlush* f = dynamic_cast<const ConcreteForceFlush*>(e.get());
 				if (f && !f->dead && f->law.get() == this) found = true;
 			}
-			bufferLive = found; // an armed law whose flush engine was taken away (or made dead) adds to O.forces directly
+			// an armed law whose flush engine was taken away (or made dead) adds to O.forces directly, and so does a
+			// step run with more OpenMP threads than the buffers were made for
+			bufferLive = found && forceBuffer.size() >= size_t(maxThreads());
 			bufferCheckedIter.store(it, std::memory_order_release);
 		}
 	}

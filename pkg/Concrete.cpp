@@ -252,16 +252,16 @@ void ConcreteConfinement::action()
 	};
 	for (const auto& I : *scene->interactions) {
 		if (!I->isReal()) continue;
-		const ScGeom* g = dynamic_cast<const ScGeom*>(I->geom.get());
-		if (!g) continue;
-		if (dynamic_cast<const ConcretePhys*>(I->phys.get())) { // sphere-sphere: each side carries half the overlap
-			const Real fn = static_cast<const ConcretePhys*>(I->phys.get())->normalForce.dot(g->normal);
-			const Real h  = 0.5 * g->penetrationDepth;
+		if (const ConcretePhys* p = dynamic_cast<const ConcretePhys*>(I->phys.get())) { // sphere-sphere: each side carries half the overlap
+			const ScGeom* g  = static_cast<const ScGeom*>(I->geom.get()); // ConcretePhys is made on ScGeom only (Ip2)
+			const Real    fn = p->normalForce.dot(g->normal);
+			const Real    h  = 0.5 * g->penetrationDepth;
 			meanStress[I->getId1()] += share(fn, Real(g->radius1 - h), Real(g->radius1));
 			meanStress[I->getId2()] += share(fn, Real(g->radius2 - h), Real(g->radius2));
 		} else if (allContacts) { // another contact (a platen): only its sphere side, which carries the whole overlap
 			const NormPhys* np = dynamic_cast<const NormPhys*>(I->phys.get());
-			if (!np) continue;
+			const ScGeom*   g  = dynamic_cast<const ScGeom*>(I->geom.get());
+			if (!np || !g) continue;
 			const Real fn = np->normalForce.dot(g->normal);
 			for (const Body::id_t id : { I->getId1(), I->getId2() }) {
 				const Body* b = Body::byId(id, scene).get();

@@ -46,10 +46,10 @@ import time
 import numpy as np
 
 from . import measure, params as P
+from .specimen import JAM_PRESSURE  # mean pressure / sphere modulus at which the growth stops, as for the cylinders
 
 TESTS = ("compression_periodic", "tension_periodic")  # the study's test names (ratio.py), mode = the part before "_"
 METHOD_VERSION = 2  # 2: the overlap removed is measured from the final positions (1 missed the last growth)
-JAM_PRESSURE = 2e-4  # as specimen.JAM_PRESSURE: mean pressure / sphere modulus at which the growth stops
 # degrees, friction of the spheres during the growth. Frictionless, the periodic cell (no walls) packs denser than the
 # cylinder's core (0.606 at N 800, results/strength_ratio/core_density.json): 0.624 at N 400 seed 1 (0, 1, 2, 3, 5 deg:
 # 0.624, 0.613, 0.606, 0.599, 0.586, measured with METHOD_VERSION 1), 0.622 at N 2000 seed 1 against 0.605 at 2 deg

@@ -247,6 +247,7 @@ void ConcreteConfinement::action()
 {
 	const size_t n = scene->bodies->size();
 	meanStress.assign(n, 0);
+	if (perContact) contacts.assign(n, 0);
 	const auto share = [this](Real fn, Real branch, Real radius) {
 		return signedStress ? yade_concrete::signedMeanStressShare(fn, branch, radius) : yade_concrete::meanStressShare(fn, branch, radius);
 	};
@@ -258,6 +259,10 @@ void ConcreteConfinement::action()
 			const Real    h  = 0.5 * g->penetrationDepth;
 			meanStress[I->getId1()] += share(fn, Real(g->radius1 - h), Real(g->radius1));
 			meanStress[I->getId2()] += share(fn, Real(g->radius2 - h), Real(g->radius2));
+			if (perContact) {
+				++contacts[I->getId1()];
+				++contacts[I->getId2()];
+			}
 		} else if (allContacts) { // another contact (a platen): only its sphere side, which carries the whole overlap
 			const NormPhys* np = dynamic_cast<const NormPhys*>(I->phys.get());
 			const ScGeom*   g  = dynamic_cast<const ScGeom*>(I->geom.get());
@@ -268,9 +273,21 @@ void ConcreteConfinement::action()
 				if (!b || !dynamic_cast<const Sphere*>(b->shape.get())) continue;
 				const Real r = (id == I->getId1()) ? g->radius1 : g->radius2;
 				meanStress[id] += share(fn, Real(r - g->penetrationDepth), r);
+				if (perContact) ++contacts[id];
 			}
 		}
 	}
+	if (!perContact) return;
+	long   zsum = 0;
+	size_t np   = 0;
+	for (const int z : contacts)
+		if (z > 0) {
+			zsum += z;
+			++np;
+		}
+	meanCoordination = np ? Real(zsum) / Real(np) : Real(0);
+	for (size_t i = 0; i < n; ++i)
+		meanStress[i] = yade_concrete::perContactMeanStress(meanStress[i], contacts[i], meanCoordination);
 }
 
 template <bool TrackEnergy, bool RecordEvents, bool Confinement, bool Rolling, bool Buffered>

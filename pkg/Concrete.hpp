@@ -99,6 +99,7 @@ REGISTER_SERIALIZABLE(Ip2_ConcreteMat_ConcreteMat_ConcretePhys);
 class ConcreteConfinement : public GlobalEngine {
 public:
 	void action() override;
+	std::vector<int> contacts; // per body, for perContact (scratch, reused every step)
 	YADE_CLASS_BASE_DOC_ATTRS(ConcreteConfinement, GlobalEngine,
 		"Mean compressive stress of every particle from its :yref:`ConcretePhys` contacts (yade-concrete plugin), for the "
 		"confinement option of :yref:`Law2_ScGeom_ConcretePhys_Concrete` (its :yref:`confinement<Law2_ScGeom_ConcretePhys_Concrete.confinement>`). "
@@ -107,6 +108,8 @@ public:
 		((std::vector<Real>, meanStress, , (Attr::readonly | Attr::noSave), "Mean compressive stress of each body [Pa], indexed by id (recomputed every step from the saved forces)."))
 		((bool, signedStress, false, , "Keep the sign of the contact forces: tensile forces (bonds in tension) lower the mean stress, $\\sigma_i=\\sum_c F_n l_c/(3V_i)$, instead of counting only compressive ones."))
 		((bool, allContacts, false, , "Count every contact of a sphere, not only its :yref:`ConcretePhys` ones: also the platens' (:yref:`FrictPhys` on a :yref:`Wall`, branch length $R-u_N$). Off, a sphere of an end layer misses its platen force and looks less confined than its neighbours."))
+		((bool, perContact, false, , "Mean-field estimate (Rothenburg & Bathurst): the particle's mean contact term times the mean coordination, $\\sigma_i=\\frac{\\bar z}{z_i}\\sum_c F_n l_c/(3V_i)$ with $z_i$ the contacts counted for particle $i$ and $\\bar z$ their mean over the particles that have any. Off, a particle of a free surface or a cut end, with fewer contacts, looks less confined than the material around it (by 20-30 % in a cylinder under uniaxial compression, docs/strength_ratio.md)."))
+		((Real, meanCoordination, 0, (Attr::readonly | Attr::noSave), "$\\bar z$ of the last step (computed with :yref:`perContact<ConcreteConfinement.perContact>` only)."))
 	);
 	// clang-format on
 };

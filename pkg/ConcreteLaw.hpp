@@ -129,6 +129,10 @@ template <class Real> inline Real signedMeanStressShare(Real fn, Real branch, Re
 	return fn * branch / (4 * pi * radius * radius * radius);
 }
 
+// The mean-field estimate of ConcreteConfinement.perContact: a particle's contact sum scaled to the mean
+// coordination, sum * zbar / z (0 for a particle without contacts).
+template <class Real> inline Real perContactMeanStress(Real sum, int z, Real zbar) { return z > 0 ? sum * zbar / Real(z) : Real(0); }
+
 // Rolling resistance (Law2.rollingStiffness, Law2.rollingFriction): a contact carries a moment M (tangent to the
 // contact plane), incremented elastically by kr times the relative rotation increment (omega2 - omega1) dt
 // (its tangent part) and limited plastically to |M| <= eta Rmin max(Fn, 0): only a compressed contact resists

@@ -26,6 +26,9 @@ def main():
     ap.add_argument("--cohesion-over-tensile", type=float, default=1.0)
     ap.add_argument("--young0", type=float, default=30e9)
     ap.add_argument("--tensile0", type=float, default=10e6)
+    ap.add_argument("--refine", type=int, default=0, help="extra rounds at the last set's scale while |error| of fc' or ft > --tol-pct (default 0)")
+    ap.add_argument("--refine-bracket", default=None, help="lo,hi of the shape parameter in the refinement rounds (default: --bracket)")
+    ap.add_argument("--tol-pct", type=float, default=2.0, help="the goal on |error| of fc' and ft for --refine (default 2)")
     ap.add_argument("--E-target-GPa", type=float, default=None, help="override ACI 318's 4700 sqrt(fc') MPa (all grades)")
     ap.add_argument("--out", default=None, help="folder of the <grade>.json results (default calibration/, where --grade loads them)")
     a = ap.parse_args()
@@ -47,7 +50,8 @@ def main():
         sys.exit("calibrate.py: error: --shape and --bracket go together")
     setup = C.Setup(n=a.n, seeds=tuple(int(s) for s in a.seeds.split(",")), model=model, shape=a.shape,
                     bracket=tuple(float(x) for x in a.bracket.split(",")) if a.bracket else None,
-                    cohesion_over_tensile=a.cohesion_over_tensile, young0=a.young0, tensile0=a.tensile0,
+                    cohesion_over_tensile=a.cohesion_over_tensile, young0=a.young0, tensile0=a.tensile0, refine=a.refine, tol_pct=a.tol_pct,
+                    refine_bracket=tuple(float(x) for x in a.refine_bracket.split(",")) if a.refine_bracket else None,
                     shape_seeds=tuple(int(s) for s in a.shape_seeds.split(",")) if a.shape_seeds else None)
     try:
         P.resolve(test="compression", n=setup.n, **model)  # the model's fields exist and are valid

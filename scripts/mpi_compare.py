@@ -30,7 +30,7 @@ def run_case(test, case, n, seed, out, extra):
         env = dict(os.environ, **OMPI_LOOPBACK, OMPI_MCA_mpi_yield_when_idle="1")
         threads = "-j2" if case == "serial-j2" else "-j1"
         cmd = [LAUNCHER, threads, "-n", "-x", os.path.join(REPO, "scripts", f"{test}.py"), "--n", str(n), "--seed", str(seed),
-               "--out", folder, "--no-plots"] + extra
+               "--out", folder, "--no-plots", "--calibration", "provisional"] + extra  # the paper's law: MPI refuses confinement
         t0 = time.time()
         with open(folder + ".log", "w") as log:
             r = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, timeout=3600)

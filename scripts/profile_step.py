@@ -14,7 +14,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 from yade_concrete import boot; boot.boot()
 from yade_concrete import params as P, scene
 from yade import O
-p = P.resolve(test="compression", n=2000, plots=False, progress=False)
+p = P.resolve(test="compression", n=2000, plots=False, progress=False, calibration=P.PROVISIONAL_NAME)  # the paper's law, as docs/profile.md
 t = scene.LabTest(p, out=None, verbose=False)
 if "--direct" in sys.argv[1:]:
     O.engines = [e for e in O.engines if e.label != "forceFlush"]

@@ -17,9 +17,12 @@ ap.add_argument("--bench", action="store_true", help="measure the cost per step 
 ap.add_argument("--table-only", action="store_true", help="write the document from the kept runs, run nothing")
 ap.add_argument("--periodic", action="store_true", help="the platen-free material test in a periodic cell (ratio.PERIODIC_PLAN)")
 ap.add_argument("--core-density", action="store_true", help="solid fraction of the packings, whole and core (results/strength_ratio/core_density.json)")
+ap.add_argument("--surface-stress", action="store_true", help="the mean stress of the confinement engine by region of a cylinder (ratio.surface_stress)")
 a = ap.parse_args()
 if a.bench:
     ratio.bench()
+elif a.surface_stress:
+    ratio.surface_stress()
 elif a.core_density:
     ratio.core_density()
 elif a.periodic:

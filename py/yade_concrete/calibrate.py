@@ -8,8 +8,12 @@ C (cohesion, held at a fixed ratio C/T) and one shape parameter of the model tha
     shape alone.
 Hence: (1) the shape parameter is solved for the grade's fc'/ft with scipy.optimize.brentq on runs at a
 reference (Ec0, T0) that all grades share; (2) T and Ec follow by one scaling each; (3) the final set is run over
-the seeds and its errors reported. Every run's result is kept as a JSON file under calibration/runs/ (keyed by
-all its parameters), so an interrupted calibration resumes without redoing runs.
+the seeds and its errors reported; (4) with Setup.refine > 0, while an error exceeds Setup.tol_pct, steps (1)-(3)
+are repeated with the last set as the reference scale. The scaling is exact only in the model's static limit:
+at the balanced preset's rate the ratio fc'/ft moves by a few % between reference scales (C30, session 4: 28.6
+at the reference, 27.0 at the scaled set), so a shape solved at the answer's own scale is the fixed point.
+Every run's result is kept as a JSON file under calibration/runs/ (keyed by all its parameters), so an
+interrupted calibration resumes without redoing runs.
 """
 import dataclasses
 import hashlib
@@ -49,7 +53,8 @@ def run_one(fields, runs_dir):
     from . import scene
 
     t0 = time.time()
-    t = scene.build(plots=False, progress=False, verbose=False, **fields)
+    # the fields say everything (material, model, loading): no calibration/<grade>.json may fill in the rest
+    t = scene.build(plots=False, progress=False, verbose=False, calibration=P.PROVISIONAL_NAME, **fields)
     s = scene.run(t)
     res = {k: s.get(k) for k in ("fc_MPa", "ft_MPa", "E_GPa", "eps_peak", "steps", "wall_s", "n_particles", "stop_reason",
                                  "bonds_broken_tension", "bonds_broken_shear", "coordination", "porosity")}
@@ -71,6 +76,9 @@ class Setup:
     young0: float = 30e9
     tensile0: float = 10e6
     runs_dir: str = os.path.join(CAL_DIR, "runs")
+    refine: int = 0  # extra rounds of (shape, scaling, final set) at the last set's scale while an error exceeds tol_pct
+    tol_pct: float = 2.0  # the goal on |error| of fc' and ft
+    refine_bracket: tuple = None  # (lo, hi) of the shape in the refinement rounds (None: bracket)
 
     def fields(self, test, seed, young, tensile, shape_value=None):
         # the loading of the balanced preset, pinned in the fields (and so in the run keys of calibration/runs/)
@@ -132,17 +140,39 @@ def scale_material(young0, tensile0, E0, fc0, ft0, E_target, fc_target, ft_targe
     return young0 * E_target / E0, tensile
 
 
+def _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket):
+    """One round at the reference scale (young0, tensile0): shape (in bracket), scaling, final set. Returns
+    (shape, young, tensile, final measurement)."""
+    ref_setup = dataclasses.replace(setup, young0=young0, tensile0=tensile0, bracket=bracket)
+    shape = solve_shape(ref_setup, ratio_t) if setup.shape else None
+    ref = measure(setup, young0, tensile0, shape, setup.shape_seeds or setup.seeds)
+    young, tensile = scale_material(young0, tensile0, ref["E_mean"], ref["fc_mean"], ref["ft_mean"], E_t, tg["fc_MPa"], tg["ft_MPa"])
+    return shape, young, tensile, measure(setup, young, tensile, shape)
+
+
+def _errors(fin, tg, E_t):
+    return {k: 100 * (fin[k + "_mean"] - t) / t for k, t in (("fc", tg["fc_MPa"]), ("ft", tg["ft_MPa"]), ("E", E_t))}
+
+
 def calibrate(grade, setup, E_target=None):
     """Calibrated parameters of one grade, its achieved values over the seeds and their errors."""
     t0 = time.time()
     tg = targets(grade)
     E_t = E_target or tg["E_GPa"]
     ratio_t = tg["fc_MPa"] / tg["ft_MPa"]
-    shape = solve_shape(setup, ratio_t) if setup.shape else None
-    ref = measure(setup, setup.young0, setup.tensile0, shape, setup.shape_seeds or setup.seeds)
-    young, tensile = scale_material(setup.young0, setup.tensile0, ref["E_mean"], ref["fc_mean"], ref["ft_mean"], E_t, tg["fc_MPa"], tg["ft_MPa"])
-    fin = measure(setup, young, tensile, shape)
-    err = {k: 100 * (fin[k + "_mean"] - tg[t]) / tg[t] for k, t in (("fc", "fc_MPa"), ("ft", "ft_MPa"), ("E", "E_GPa"))}
+    young0, tensile0 = setup.young0, setup.tensile0
+    rounds, runs, runs_wall = [], 0, 0.0
+    for i in range(1 + max(0, setup.refine)):
+        bracket = setup.bracket if i == 0 else (setup.refine_bracket or setup.bracket)
+        shape, young, tensile, fin = _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket)
+        err = _errors(fin, tg, E_t)
+        runs += fin["runs"]
+        runs_wall += fin["wall"]
+        rounds.append({"young0": young0, "tensile0": tensile0, "bracket": list(bracket) if bracket else None, "shape": shape, "young": young, "tensile_strength": tensile,
+                       "error_pct": err, "fc_over_ft": fin["ratio_mean"]})
+        if max(abs(err["fc"]), abs(err["ft"])) <= setup.tol_pct:
+            break
+        young0, tensile0 = young, tensile
     material = dict(young=young, tensile_strength=tensile, cohesion=setup.cohesion_over_tensile * tensile,
                     poisson=P.COMMON["poisson"], friction_angle=P.COMMON["friction_angle"], density=P.COMMON["density"])
     model = dict(setup.model)
@@ -158,9 +188,12 @@ def calibrate(grade, setup, E_target=None):
         "per_seed": {k: fin[k] for k in ("fc", "ft", "E")},
         "seed_spread_pct": {k: fin[k + "_spread_pct"] for k in ("fc", "ft", "E")},
         "error_pct": err,
-        "runs": fin["runs"],
-        "wall_s": time.time() - t0,
-        "method": "shape by brentq on the mean fc'/ft over the shape seeds, Ec and T by scaling of their mean, final set over the seeds",
+        "rounds": rounds,
+        "runs": runs,
+        "wall_s": time.time() - t0,  # this call's wall time (less where runs came from calibration/runs/)
+        "final_set_wall_s": runs_wall,  # the simulations' own wall time of the final sets of all rounds
+        "method": "shape by brentq on the mean fc'/ft over the shape seeds, Ec and T by scaling of their mean, final set over the seeds"
+                  + ("; repeated at the last set's scale while |error| > tol_pct" if setup.refine else ""),
     }
 
 

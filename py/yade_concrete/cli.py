@@ -18,7 +18,7 @@ def parser(test):
     ap.add_argument("--law", default="concrete", help="concrete (ours, default), cohfrict or cpm")
     ap.add_argument("--calibration", default=None, metavar="FOLDER",
                     help="take the grade's material and model from FOLDER/<grade>.json (default: calibration/<grade>.json if it exists, "
-                         "else the provisional set), e.g. calibration/attempt-confinement-n2000")
+                         "else the provisional set), e.g. calibration/attempt-confinement-n2000; 'provisional': the provisional set of params.py")
     ap.add_argument("--preset", default=None, help="speed against accuracy: fast, balanced (the default) or accurate (bench/README.md); lab: the real 150 mm cylinder")
     ap.add_argument("--out", default=None, help="run folder (default runs/<test>-<grade>-<law>-n<N>-s<seed>-<time>)")
     ap.add_argument("--vtk", type=int, default=0, help="VTKRecorder period in steps (0: no VTK)")
@@ -38,6 +38,8 @@ def parser(test):
                     help="confinement option: the mean stress counts tensile contact forces too (see docs/strength_ratio.md)")
     ap.add_argument(P.cli_flag("confinement_all_contacts"), dest="confinement_all_contacts", action="store_const", const=True, default=None,
                     help="confinement option: the mean stress counts the platen contacts too (see docs/strength_ratio.md)")
+    ap.add_argument(P.cli_flag("confinement_per_contact"), dest="confinement_per_contact", action="store_const", const=True, default=None,
+                    help="confinement option: a particle's mean stress is its mean contact term times the mean coordination (see docs/strength_ratio.md)")
     return ap
 
 

@@ -63,6 +63,8 @@ def run_one(test, variant, max_steps=None, **kw):
     from yade import O
 
     law = LAW_OF[variant]
+    # the laws side by side at the same micro-parameters: the paper's law with the provisional set unless kw say otherwise
+    kw.setdefault("calibration", P.PROVISIONAL_NAME)
     t = scene.build(test=test, law=law, progress=False, verbose=False, plots=False, **kw)
     extra = initial_gap_stats()
     if variant == "cohfrict_prestress":

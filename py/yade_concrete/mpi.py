@@ -107,7 +107,8 @@ def refuse(p):
     if p.confinement_factor > 0:
         # ConcreteConfinement computes each particle's mean stress from its own interactions: a copy of a
         # remote body misses the interactions it has in its own subdomain
-        raise P.ParamError("mpi: the confinement option needs every interaction of a particle on one rank; not supported")
+        raise P.ParamError("mpi: the confinement option (confinement_factor, which the calibrated grades use) needs every interaction of a "
+                           "particle on one rank; not supported: run the paper's law (--calibration provisional) or without --mpi")
     if p.vtk:
         raise P.ParamError("mpi: --vtk is not supported (use VTKRecorder's parallelMode in a script)")
     if p.checkpoint_every:

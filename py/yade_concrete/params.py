@@ -116,6 +116,7 @@ LAW_OPTIONS = {
     "confinement_factor": ("Law2_ScGeom_ConcretePhys_Concrete", "confinementFactor"),  # beta; > 0 adds a ConcreteConfinement engine
     "confinement_signed": ("ConcreteConfinement", "signedStress"),  # sigma_m counts tensile forces too
     "confinement_all_contacts": ("ConcreteConfinement", "allContacts"),  # sigma_m counts the platen contacts too
+    "confinement_per_contact": ("ConcreteConfinement", "perContact"),  # sigma_m = mean coordination x the particle's mean contact term
     "confinement_cap": ("Law2_ScGeom_ConcretePhys_Concrete", "confinementCap"),  # gain <= cap * limit (None: no cap)
     "weibull_modulus": ("Ip2_ConcreteMat_ConcreteMat_ConcretePhys", "weibullModulus"),  # 0: no scatter; weibullSeed = seed
     "rolling_friction": ("Law2_ScGeom_ConcretePhys_Concrete", "rollingFriction"),  # eta_r; 0: no rolling resistance
@@ -161,6 +162,7 @@ class Params:
     confinement_factor: float = 0.0
     confinement_signed: bool = False
     confinement_all_contacts: bool = False
+    confinement_per_contact: bool = False
     confinement_cap: float = None
     weibull_modulus: float = 0.0
     rolling_friction: float = 0.0
@@ -194,7 +196,7 @@ class Params:
     checkpoint_every: int = 0  # steps between checkpoints (O.save of the scene + the run's state) in the run folder; 0: none
     plots: bool = True
     progress: bool = True
-    calibration: str = None  # folder of <grade>.json calibrations (None: calibration/ of the repository)
+    calibration: str = None  # folder of <grade>.json calibrations (None: calibration/ of the repository; PROVISIONAL_NAME: none, the provisional set)
     calibrated: bool = False  # set when <calibration>/<grade>.json supplied the material
 
     def as_dict(self):
@@ -205,7 +207,12 @@ class ParamError(ValueError):
     """A bad argument: the message names the parameter and what is allowed."""
 
 
+PROVISIONAL_NAME = "provisional"  # calibration="provisional" (--calibration provisional): the PROVISIONAL set, no calibration
+
+
 def _calibration(grade, folder=None):
+    if folder == PROVISIONAL_NAME:
+        return None
     if folder is not None and not os.path.isdir(folder):
         raise ParamError(f"calibration (--calibration) {folder!r} is not a folder (of <grade>.json files written by scripts/calibrate.py)")
     path = os.path.join(folder or calibration_dir(), f"{grade}.json")
@@ -292,7 +299,7 @@ def _validate(p):
     if p.joint_elements and (p.rolling_friction > 0 or p.confinement_factor > 0):
         raise ParamError(f"joint_elements ({cli_flag('joint_elements')}) replaces the rolling and confinement options: "
                          "do not combine it with rolling_friction or confinement_factor")
-    for k in ("confinement_signed", "confinement_all_contacts"):
+    for k in ("confinement_signed", "confinement_all_contacts", "confinement_per_contact"):
         if not isinstance(getattr(p, k), bool):
             raise ParamError(f"{k} ({cli_flag(k)}) must be true or false, got {getattr(p, k)!r}")
     if p.law != "concrete" and law_options_on(p):

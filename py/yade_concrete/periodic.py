@@ -431,7 +431,8 @@ def study_worker(job, mat, loading):
     opts = dict(job["options"])
     growth_friction = float(opts.pop("growth_friction", GROWTH_FRICTION))  # a packing option of this test only (not a Params field)
     mode = job["test"].split("_")[0]
-    p = P.resolve(test="compression", n=job["n"], seed=job["seed"], plots=False, progress=False, grade="C25", **dict(dict(opts, **loading), **mat))
+    p = P.resolve(test="compression", n=job["n"], seed=job["seed"], plots=False, progress=False, grade="C25", calibration=P.PROVISIONAL_NAME,
+                  **dict(dict(opts, **loading), **mat))
     t0 = time.time()
     pk = packing(job["n"], p.radius, p.seed, p.size_spread, friction=growth_friction)
     pack_s = time.time() - t0

@@ -49,6 +49,9 @@ CANDIDATES = {
     # session 3: the platen contacts counted in the particles' mean stress (ConcreteConfinement.allContacts)
     "conf1.0-signed-allc-weibull1": {"confinement_factor": 1.0, "confinement_signed": True, "confinement_all_contacts": True,
                                      "weibull_modulus": 1.0},
+    # session 4: the particles' mean stress as their mean contact term times the mean coordination (ConcreteConfinement.perContact)
+    "conf1.0-signed-pc-weibull1": {"confinement_factor": 1.0, "confinement_signed": True, "confinement_per_contact": True,
+                                   "weibull_modulus": 1.0},
     "conf1.5-signed-cap4": {"confinement_factor": 1.5, "confinement_signed": True, "confinement_cap": 4.0},
     "conf2.0-signed": {"confinement_factor": 2.0, "confinement_signed": True},
     "conf2.0-signed-cap3": {"confinement_factor": 2.0, "confinement_signed": True, "confinement_cap": 3.0},
@@ -142,12 +145,14 @@ def _worker(job):
     # the study's loading is pinned (strain rate 0.5/s, dt_safety 0.8, damping 0.4: every run of the table), not taken
     # from the default preset, which may change with the speed-accuracy study
     loading = {k: opts.get(k, v) for k, v in STUDY_LOADING.items()}
+    if job["test"] == "surface_stress":
+        return surface_worker(job, mat, loading)
     if job["test"] in PERIODIC_TESTS:  # the platen-free material test (periodic.py), the same material and loading
         from . import periodic
 
         return periodic.study_worker(job, mat, loading)
     p = P.resolve(test=job["test"], n=job["n"], seed=job["seed"], platen_friction=job["platen_friction"], plots=False, progress=False,
-                  grade="C25", **dict(dict(opts, **loading), **mat))
+                  grade="C25", calibration=P.PROVISIONAL_NAME, **dict(dict(opts, **loading), **mat))
     t0 = time.time()
     t = scene.LabTest(p, out=None, verbose=False)
     build_s = time.time() - t0
@@ -162,6 +167,58 @@ def _worker(job):
     with open(job["path"] + ".tmp", "w") as f:
         json.dump(res, f, indent=1, default=float)
     os.replace(job["path"] + ".tmp", job["path"])
+
+
+SURFACE_MARGIN = 2.5  # radii: a sphere whose centre is this close to the lateral surface / an end face is "side" / "end"
+
+
+def surface_worker(job, mat, loading):
+    """The confinement engine's mean stress by region of a loaded cylinder (compression): every 1000 steps up to the
+    end, the mean over the core / side / end spheres of sigma_m / (sigma_axial / 3) and of the contacts counted
+    (ConcretePhys interactions). In a continuum under uniaxial compression sigma_m = sigma / 3 everywhere."""
+    from yade import O
+
+    from . import params as P, scene
+
+    opts = job["options"]
+    p = P.resolve(test="compression", n=job["n"], seed=job["seed"], platen_friction=job["platen_friction"], plots=False, progress=False,
+                  grade="C25", calibration=P.PROVISIONAL_NAME, **dict(dict(opts, **loading), **mat))
+    t = scene.LabTest(p, out=None, verbose=False)
+    ids = np.array(t.ids)
+    pos = np.array([O.bodies[int(i)].state.pos for i in ids])
+    R = p.radius
+    side = np.hypot(pos[:, 0], pos[:, 1]) > t.D / 2 - SURFACE_MARGIN * R
+    end = (pos[:, 2] < SURFACE_MARGIN * R) | (pos[:, 2] > t.H - SURFACE_MARGIN * R)
+    groups = {"core": ~side & ~end, "side": side & ~end, "end": end}
+    samples = []
+    while not t.finished and O.iter < 400000:
+        O.run(1000, True)
+        stress = t.series["stress"][-1]
+        if t.finished or not stress > 0:
+            continue
+        ms = np.array(t.confinement.meanStress)[ids]
+        z = np.zeros(len(O.bodies))
+        for I in O.interactions:
+            if type(I.phys).__name__ == "ConcretePhys":
+                z[I.id1] += 1
+                z[I.id2] += 1
+        z = z[ids]
+        samples.append(dict(step=O.iter, stress_MPa=stress / 1e6, peak_MPa=t.peak / 1e6,
+                            sigma_m_over_third={g: float(ms[m].mean() / (stress / 3)) for g, m in groups.items()},
+                            contacts={g: float(z[m].mean()) for g, m in groups.items()}))
+    if not t.finished:
+        t.finish("step limit 400000")
+    res = dict(candidate=job["candidate"], options=opts, n_req=job["n"], seed=job["seed"], platen_friction=p.platen_friction, material=mat,
+               margin_radii=SURFACE_MARGIN, spheres={g: int(m.sum()) for g, m in groups.items()}, samples=samples,
+               fc_MPa=t.peak / 1e6, stop_reason=t.result["stop_reason"], steps=O.iter)
+    with open(job["path"] + ".tmp", "w") as f:
+        json.dump(res, f, indent=1, default=float)
+    os.replace(job["path"] + ".tmp", job["path"])
+
+
+def surface_stress(cands=("conf1.0-signed-weibull1", "conf1.0-signed-pc-weibull1"), n=2000, seed=1, platen_friction=0.0, results=RESULTS):
+    """surface_worker for these candidates (results/strength_ratio/<cand>__surface_stress__n..__s..__pf...json)."""
+    return [run(c, "surface_stress", n=n, seed=seed, platen_friction=platen_friction, results=results) for c in cands]
 
 
 def events_summary(t, res):
@@ -210,7 +267,7 @@ def load_all(results=RESULTS):
         if fn.endswith(".json"):
             with open(os.path.join(results, fn)) as f:
                 r = json.load(f)
-            if "candidate" in r:  # runs only (not bench.json)
+            if "candidate" in r and "samples" not in r:  # runs only (not bench.json, not surface_worker's)
                 runs.append(r)
     return runs
 
@@ -337,6 +394,8 @@ PLAN = [
     (["joint4", "dense", "dimer0.5-conf1.0-signed-weibull1"], 800, [1], [30.0, 0.0]),
     (["dimer0.5"], 2000, [1, 2, 3], [30.0, 0.0]),
     (["spread0.3", "tetra0.5"], 800, [1], [30.0, 0.0]),
+    # session 4: the mean-field mean stress (perContact), against the surface bias of surface_stress()
+    (["conf1.0-signed-pc-weibull1"], 800, [1], [30.0, 0.0]),
 ]
 
 
@@ -476,6 +535,7 @@ per-step cost):
     txt.append(session2(rows))
     txt.append(periodic_section(runs, rows, results, best))
     txt.append(session3(rows, best))
+    txt.append(session4(rows, best, results))
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "w") as f:
         f.write("".join(txt))
@@ -517,6 +577,77 @@ spread) is still not met: the two cylinders differ by the amounts in the table a
 in the lab, {best} is the model the calibration uses (calibration/README.md, session 3), and the README says which
 model matches which numbers.
 """
+
+
+def _surface_runs(results):
+    out = {}
+    if os.path.isdir(results):
+        for fn in sorted(os.listdir(results)):
+            if "__surface_stress__" in fn and fn.endswith(".json"):
+                with open(os.path.join(results, fn)) as f:
+                    r = json.load(f)
+                out[r["candidate"]] = r
+    return out
+
+
+def _pre_peak_samples(r):
+    """The samples up to the peak (a sample's peak_MPa stops growing once it is passed)."""
+    s = r["samples"]
+    i = max(range(len(s)), key=lambda k: s[k]["stress_MPa"]) if s else -1
+    return s[: i + 1]
+
+
+def session4(rows, best, results=RESULTS):
+    """Session 4: the mean stress of the confinement engine by region (surface_stress) and the mean-field estimate
+    (perContact); figures read from the runs."""
+    pc = "conf1.0-signed-pc-weibull1"
+    surf = _surface_runs(results)
+    lines = ["", "## Session 4: is the frictionless loss a surface bias of the mean stress?", "",
+             f"`{CMD} --surface-stress` (`ratio.surface_stress`: compression, N 2000, seed 1, frictionless platens, the study's "
+             f"material and loading) records the confinement engine's sigma_m by region every 1000 steps: spheres within "
+             f"{SURFACE_MARGIN:g} R of the lateral surface (side) or of an end face (end), the rest (core). In a continuum under "
+             "uniaxial compression sigma_m = sigma/3 everywhere; the table gives sigma_m / (sigma/3) averaged over the samples up to "
+             "the peak (each sphere's sigma_m is its contact sum over its own volume, so the bulk value is about 1/solid fraction), "
+             "and the contacts counted per sphere at the first sample.", "",
+             "| candidate | spheres core / side / end | sigma_m/(sigma/3) core | side | end | side / core | end / core | contacts core / side / end | fc' [MPa] |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    ratios = {}
+    for cand in (best, pc):
+        r = surf.get(cand)
+        if not r:
+            continue
+        pre = _pre_peak_samples(r)
+        if not pre:
+            continue
+        m = {g: float(np.mean([s["sigma_m_over_third"][g] for s in pre])) for g in ("core", "side", "end")}
+        z = pre[0]["contacts"]
+        ratios[cand] = m
+        sp = r["spheres"]
+        lines.append(f"| {cand} | {sp['core']} / {sp['side']} / {sp['end']} | {m['core']:.2f} | {m['side']:.2f} | {m['end']:.2f} | "
+                     f"{m['side'] / m['core']:.2f} | {m['end'] / m['core']:.2f} | {z['core']:.1f} / {z['side']:.1f} / {z['end']:.1f} | {r['fc_MPa']:.1f} |")
+    a30, a0, b30, b0 = _row(rows, pc, 800, 30.0), _row(rows, pc, 800, 0.0), _row(rows, best, 800, 30.0), _row(rows, best, 800, 0.0)
+    if best not in ratios or None in (a30, a0, b30, b0):
+        lines.append("\n(runs missing: `--surface-stress` and the N 800 rows of " + pc + ")\n")
+        return "\n".join(lines) + "\n"
+    m = ratios[best]
+    lines += ["", f"**What it says.** With the particle's own contact sum, the spheres of the lateral surface look "
+              f"{100 * (1 - m['side'] / m['core']):.0f} % and those of the ends {100 * (1 - m['end'] / m['core']):.0f} % less confined than the core at the "
+              "same macroscopic stress: they have fewer contacts, and each carries more force but not enough to make up for the missing ones. "
+              "`confinement_per_contact` (`ConcreteConfinement.perContact`, test `test_per_contact_mean_stress_is_the_mean_field_value`) uses "
+              "the mean-field estimate instead, the particle's mean contact term times the mean coordination (Rothenburg & Bathurst): "
+              + (f"side / core {ratios[pc]['side'] / ratios[pc]['core']:.2f}, end / core {ratios[pc]['end'] / ratios[pc]['core']:.2f}, i.e. the surfaces now "
+                 "look more confined than the core. " if pc in ratios else "")
+              + f"The strengths (N 800, seed 1): {pc} gives fc' {a30['fc'][0]:.1f} MPa against frictional and {a0['fc'][0]:.1f} against frictionless platens "
+              f"({best}: {b30['fc'][0]:.1f} / {b0['fc'][0]:.1f}), ft {a30['ft'][0]:.2f} ({b30['ft'][0]:.2f}), fc'/ft {a30['ratio'][0]:.1f} / {a0['ratio'][0]:.1f} "
+              f"({b30['ratio'][0]:.1f} / {b0['ratio'][0]:.1f})"
+              + (f"; at N 2000 against frictionless platens {surf[pc]['fc_MPa']:.1f} against {surf[best]['fc_MPa']:.1f} MPa" if pc in surf else "")
+              + f". Removing the surface bias moves the frictionless fc' by {100 * (a0['fc'][0] / b0['fc'][0] - 1):+.0f} % and the frictional one by "
+              f"{100 * (a30['fc'][0] / b30['fc'][0] - 1):+.0f} %: the frictionless loss is not in how the engine estimates the stress of the "
+              "surface spheres"
+              + (f"; the frictional fc' falls because the core, where it fails, now looks less confined ({ratios[pc]['core']:.2f} against "
+                 f"{m['core']:.2f}: the core has more contacts than the mean)" if pc in ratios else "")
+              + ". The option stays off by default; the guard of issue 10 is not met by it either.", ""]
+    return "\n".join(lines) + "\n"
 
 
 def conclusions(rows, best):

@@ -55,7 +55,8 @@ def concrete_functors(p):
     if p.joint_elements > 0:
         law.jointElements, law.jointRadius = int(p.joint_elements), float(p.joint_radius)
     if p.confinement_factor > 0:
-        conf = w.ConcreteConfinement(signedStress=bool(p.confinement_signed), allContacts=bool(p.confinement_all_contacts), label="confinement")
+        conf = w.ConcreteConfinement(signedStress=bool(p.confinement_signed), allContacts=bool(p.confinement_all_contacts),
+                                     perContact=bool(p.confinement_per_contact), label="confinement")
         law.confinement, law.confinementFactor = conf, float(p.confinement_factor)
         if p.confinement_cap is not None:
             law.confinementCap = float(p.confinement_cap)

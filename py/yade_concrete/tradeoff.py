@@ -116,7 +116,8 @@ def run_point(test, fields, seed, grade="C25", results="bench/tradeoff"):
     from . import scene
 
     t0 = time.time()
-    t = scene.build(test=test, grade=grade, seed=seed, plots=False, progress=False, verbose=False, **fields)
+    # the sweep measures the provisional set (the paper's law): a calibration/<grade>.json must not change its points
+    t = scene.build(test=test, grade=grade, seed=seed, plots=False, progress=False, verbose=False, calibration=P.PROVISIONAL_NAME, **fields)
     s = scene.run(t)
     rec = dict(test=test, grade=grade, seed=seed, fields=fields, wall_total_s=time.time() - t0,
                **{k: s.get(k) for k in ("fc_MPa", "ft_MPa", "E_GPa", "eps_peak", "steps", "wall_s", "n_particles", "stop_reason")})

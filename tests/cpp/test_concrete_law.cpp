@@ -206,6 +206,14 @@ TEST(Confinement, SignedShareKeepsTension)
 	EXPECT_NEAR(u, 4 * F / (4 * M_PI * R * R), 1e-9);
 }
 
+TEST(Confinement, PerContactScalesToTheMeanCoordination)
+{
+	// a surface particle with 6 contacts in a packing of mean coordination 12: its sum counts double
+	EXPECT_DOUBLE_EQ(perContactMeanStress(3.0, 6, 12.0), 6.0);
+	EXPECT_DOUBLE_EQ(perContactMeanStress(3.0, 12, 12.0), 3.0);
+	EXPECT_DOUBLE_EQ(perContactMeanStress(3.0, 0, 12.0), 0.0); // no contacts: no stress, not a division by zero
+}
+
 TEST(Rolling, MomentCutToEtaRFn)
 {
 	// limit 0.5 * 1e-3 m * 100 N = 0.05 N m; trial (0.03, 0.04, 0) has |M| = 0.05: kept

@@ -53,3 +53,27 @@ def test_a_calibration_folder_supplies_the_grade(tmp_path):
         with pytest.raises(P.ParamError, match=what) as e:
             P.resolve(test="compression", grade="C20" if what.startswith("no") else "C25", calibration=bad)
         assert "--calibration" in str(e.value)
+
+
+@pytest.mark.parametrize("grade", ["C20", "C25", "C30"])
+def test_the_grades_load_their_calibration_and_provisional_pins_the_paper_law(grade):
+    """--grade G alone takes calibration/G.json (its material and law options); the file's targets are the lab
+    table (params.LAB, the paper's Table 2) and ACI 318's E = 4700 sqrt(fc') MPa; calibration="provisional"
+    (--calibration provisional) gives the paper's law with the stated provisional set."""
+    import json
+    import math
+    import os
+
+    from yade_concrete import params as P
+
+    with open(os.path.join(C.CAL_DIR, f"{grade}.json")) as f:
+        cal = json.load(f)
+    assert cal["target"]["fc_MPa"] == P.LAB[grade]["fc_MPa"] and cal["target"]["ft_MPa"] == P.LAB[grade]["ft_MPa"]
+    assert cal["target"]["E_GPa"] == pytest.approx(4.7 * math.sqrt(P.LAB[grade]["fc_MPa"]), rel=1e-12)
+    p = P.resolve(test="brazilian", grade=grade)
+    assert p.calibrated and p.n == cal["resolution"]["n"]
+    assert (p.young, p.tensile_strength, p.cohesion) == tuple(cal["material"][k] for k in ("young", "tensile_strength", "cohesion"))
+    assert {k: getattr(p, k) for k in cal["model"]} == cal["model"]
+    q = P.resolve(test="brazilian", grade=grade, calibration="provisional")
+    assert not q.calibrated and P.law_options_on(q) == {}
+    assert (q.young, q.tensile_strength) == (P.PROVISIONAL[grade]["young"], P.PROVISIONAL[grade]["tensile_strength"])

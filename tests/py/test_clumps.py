@@ -63,7 +63,7 @@ def test_clump_specimen_bonds_mass_and_measures():
 
     from yade_concrete import scene
 
-    p = P.resolve(test="compression", n=N, seed=2, plots=False, progress=False, clump="dimer", clump_overlap=0.5)
+    p = P.resolve(test="compression", n=N, seed=2, plots=False, progress=False, clump="dimer", clump_overlap=0.5, calibration=P.PROVISIONAL_NAME)
     t = scene.LabTest(p, out=None, verbose=False)
     assert len(t.clump_ids) == N and len(t.ids) == 2 * N
     # every clump has the mass of the sphere it replaced (density x 4/3 pi R^3, R = p.radius: no size spread)

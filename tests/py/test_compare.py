@@ -119,7 +119,8 @@ N_PACK, STEPS_PACK = 400, 100
 def _snapshot(law):
     import yade_concrete
 
-    t = yade_concrete.compression(grade="C25", n=N_PACK, seed=1, law=law, progress=False, verbose=False, plots=False)
+    t = yade_concrete.compression(grade="C25", n=N_PACK, seed=1, law=law, progress=False, verbose=False, plots=False,
+                                   calibration="provisional")  # the paper's law, which CohFrictMat is term by term
     for e in O.engines:
         if type(e).__name__ in ("InsertionSortCollider", "InteractionLoop"):
             e.ompThreads = 1
@@ -159,7 +160,8 @@ def test_stock_cohfrict_prestress_breaks_exactly_the_predicted_bonds():
     import yade_concrete
     from yade_concrete import compare
 
-    t = yade_concrete.compression(grade="C25", n=N_PACK, seed=1, law="cohfrict", progress=False, verbose=False, plots=False)
+    t = yade_concrete.compression(grade="C25", n=N_PACK, seed=1, law="cohfrict", progress=False, verbose=False, plots=False,
+                                   calibration="provisional")
     pred, total = 0, 0
     for I in O.interactions:
         if I.isReal and isinstance(I.phys, w.CohFrictPhys) and not I.phys.cohesionBroken:

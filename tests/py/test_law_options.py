@@ -83,6 +83,37 @@ def test_mean_stress_counts_the_platen_when_asked(all_contacts):
     assert conf.meanStress[W] == 0.0  # a wall has no volume: it gets no share
 
 
+def test_per_contact_mean_stress_is_the_mean_field_value():
+    """A row A-B-C of bonded spheres, the ends pushed in by delta each: both bonds carry Fn = kn delta (kn = E R for
+    equal radii), a share s = Fn (R - delta/2) / (4 pi R^3) per contact, so the raw sums are s, 2s, s. With
+    perContact each particle gets its mean contact term times the mean coordination zbar = (1 + 2 + 1) / 3:
+    s zbar / 1 = 2s zbar / 2 = 4s/3 for all three, as in the bulk of a uniformly stressed packing."""
+    m = material(tensileStrength=1e12, cohesion=1e12)
+    A, B, C_ = (O.bodies.append(utils.sphere((x, 0, 0), R, material=m, fixed=True)) for x in (0, 2 * R, 4 * R))
+    engines(1.05)
+    conf = ConcreteConfinement(signedStress=True, perContact=True)
+    O.engines = O.engines[:2] + [conf] + O.engines[2:]
+    O.dt = 1e-7
+    bond_first_step(1.05)
+    delta = 1e-6
+    O.bodies[A].state.vel = (delta / (100 * O.dt), 0, 0)
+    O.bodies[C_].state.vel = (-delta / (100 * O.dt), 0, 0)
+    O.run(100, True)
+    for b in (A, C_):
+        O.bodies[b].state.vel = (0, 0, 0)
+    O.run(2, True)
+    for i, j in ((A, B), (B, C_)):
+        assert O.interactions[i, j].geom.penetrationDepth == pytest.approx(delta, rel=1e-6)
+        assert O.interactions[i, j].phys.normalForce.norm() == pytest.approx(E * R * delta, rel=1e-6)
+    s = E * R * delta * (R - delta / 2) / (4 * math.pi * R**3)
+    assert conf.meanCoordination == pytest.approx(4 / 3, rel=1e-12)
+    for b in (A, B, C_):
+        assert conf.meanStress[b] == pytest.approx(4 * s / 3, rel=1e-6)
+    conf.perContact = False
+    O.run(1, True)
+    assert [conf.meanStress[b] / s for b in (A, B, C_)] == pytest.approx([1, 2, 1], rel=1e-6)
+
+
 def test_confinement_cap_limits_the_gain():
     """The confined A-D bond of test_law's confinement test, with a cap 0.25: it breaks at 1.25 T R^2, not at
     T R^2 + beta R^2 sigma (which is > 1.5 T R^2 there)."""
@@ -167,14 +198,15 @@ def test_rolling_none_in_tension_and_none_when_off():
 
 
 def test_options_default_off_and_one_name_per_concept():
-    """params field <-> CLI flag <-> C++ attribute; `--law concrete` alone has none of the options."""
+    """params field <-> CLI flag <-> C++ attribute; `--law concrete` on the provisional set (the paper's law) has none
+    of the options."""
     from yade_concrete import cli, params as P
 
-    assert P.law_options_on(P.resolve(test="compression")) == {}
+    assert P.law_options_on(P.resolve(test="compression", calibration=P.PROVISIONAL_NAME)) == {}
     a = vars(cli.parser("compression").parse_args(["--confinement-factor", "0.5", "--confinement-signed", "--confinement-cap", "3",
-                                                     "--weibull-modulus", "2", "--rolling-friction", "0.3", "--rolling-stiffness", "0.5"]))
+                                                     "--confinement-per-contact", "--weibull-modulus", "2", "--rolling-friction", "0.3", "--rolling-stiffness", "0.5"]))
     p = P.resolve(test="compression", **{k: v for k, v in a.items() if k in P.LAW_OPTIONS})
-    assert P.law_options_on(p) == dict(confinement_factor=0.5, confinement_signed=True, confinement_cap=3.0, weibull_modulus=2.0,
+    assert P.law_options_on(p) == dict(confinement_factor=0.5, confinement_signed=True, confinement_cap=3.0, confinement_per_contact=True, weibull_modulus=2.0,
                                        rolling_friction=0.3)
     assert vars(cli.parser("compression").parse_args([]))["confinement_signed"] is None
     with pytest.raises(P.ParamError):
@@ -195,6 +227,6 @@ def test_scene_applies_the_options():
     limits = [I.phys.tensileLimit for I in O.interactions if isinstance(I.phys, w.ConcretePhys) and I.phys.bonded]
     assert min(limits) < 0.5 * max(limits)  # the scatter acted at bonding
     O.reset()
-    t = scene.build(test="compression", n=600, plots=False, progress=False, verbose=False)
+    t = scene.build(test="compression", n=600, plots=False, progress=False, verbose=False, calibration="provisional")
     assert w.ConcreteConfinement not in [type(e) for e in O.engines]
     assert (t.law.confinementFactor, t.law.rollingFriction, t.ip2.weibullModulus) == (0, 0, 0)

@@ -26,7 +26,7 @@ def _run(tmp, test, out, extra, threads="-j1", timeout=240):
 
     env = dict(os.environ, **OMPI_LOOPBACK, OMPI_MCA_mpi_yield_when_idle="1")
     cmd = [LAUNCHER, threads, "-n", "-x", os.path.join(REPO, "scripts", f"{test}.py"), "--n", "300", "--seed", "1", "--out", out,
-           "--no-plots"] + extra
+           "--no-plots", "--calibration", "provisional"] + extra  # the paper's law: a calibrated grade's confinement is not for MPI
     p = subprocess.Popen(cmd, cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, start_new_session=True)
     try:
         log, _ = p.communicate(timeout=timeout)

@@ -23,7 +23,7 @@ def compression_run(tmp_path_factory):
     from yade import O
 
     out = str(tmp_path_factory.mktemp("runs") / "comp")
-    t = yade_concrete.compression(grade="C25", n=N_SMALL, seed=3, out=out, progress=False, verbose=False)
+    t = yade_concrete.compression(grade="C25", n=N_SMALL, seed=3, out=out, progress=False, verbose=False, calibration="provisional")
     res = yade_concrete.run(t)
     data = dict(t=t, res=res, out=out, series={k: np.array(v, float) for k, v in t.series.items()},
                 pk=t.pk, pairs=t.pairs.copy(), young=t.p.young, poisson=t.p.poisson, L0=t.L0, area=t.area)

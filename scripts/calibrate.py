@@ -29,6 +29,9 @@ def main():
     ap.add_argument("--refine", type=int, default=0, help="extra rounds at the last set's scale while |error| of fc' or ft > --tol-pct (default 0)")
     ap.add_argument("--refine-bracket", default=None, help="lo,hi of the shape parameter in the refinement rounds (default: --bracket)")
     ap.add_argument("--tol-pct", type=float, default=2.0, help="the goal on |error| of fc' and ft for --refine (default 2)")
+    ap.add_argument("--validate", default=None, metavar="SEEDS",
+                    help="run the calibrated sets of --grades (read from --out or calibration/) on these other seeds, e.g. 4,5,6: "
+                         "writes 'validation' into each <grade>.json and validation.md; solves nothing")
     ap.add_argument("--E-target-GPa", type=float, default=None, help="override ACI 318's 4700 sqrt(fc') MPa (all grades)")
     ap.add_argument("--out", default=None, help="folder of the <grade>.json results (default calibration/, where --grade loads them)")
     a = ap.parse_args()
@@ -58,6 +61,22 @@ def main():
     except P.ParamError as e:
         sys.exit(f"calibrate.py: error: {e}")
     results = []
+    if a.validate:
+        seeds = tuple(int(s) for s in a.validate.split(","))
+        for g in a.grades.split(","):
+            path = os.path.join(a.out or C.CAL_DIR, f"{g}.json")
+            if not os.path.isfile(path):
+                sys.exit(f"calibrate.py: error: --validate: no calibration {path} (run the calibration first)")
+            with open(path) as f:
+                r = json.load(f)
+            r["validation"] = C.validate(r, seeds, setup)
+            C.write_grade(r, path)
+            results.append(r)
+            v = r["validation"]
+            print(f"{g} on seeds {a.validate}: fc' {v['achieved']['fc']:.2f} ({v['error_pct']['fc']:+.1f} %), ft {v['achieved']['ft']:.3f} "
+                  f"({v['error_pct']['ft']:+.1f} %), E {v['achieved']['E']:.1f} GPa ({v['error_pct']['E']:+.1f} %)", flush=True)
+        output.write_atomic(os.path.join(a.out or C.CAL_DIR, "validation.md"), C.validation_md(results, " ".join(sys.argv)))
+        return
     for g in a.grades.split(","):
         r = C.calibrate(g, setup, a.E_target_GPa)
         C.write_grade(r, os.path.join(a.out, f"{g}.json") if a.out else None)

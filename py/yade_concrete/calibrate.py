@@ -78,6 +78,7 @@ class Setup:
     runs_dir: str = os.path.join(CAL_DIR, "runs")
     refine: int = 0  # extra rounds of (shape, scaling, final set) at the last set's scale while an error exceeds tol_pct
     tol_pct: float = 2.0  # the goal on |error| of fc' and ft
+    ledger: dict = None  # run key -> its simulation wall time, of every run a calibration used (calibrate() sets it)
     refine_bracket: tuple = None  # (lo, hi) of the shape in the refinement rounds (None: bracket)
 
     def fields(self, test, seed, young, tensile, shape_value=None):
@@ -94,8 +95,10 @@ def measure(setup, young, tensile, shape_value=None, seeds=None):
     """Mean (and per-seed) fc', ft, E of both tests at this material."""
     out = {"fc": [], "ft": [], "E": [], "wall": 0.0, "runs": 0}
     for s in seeds or setup.seeds:
-        c = run_one(setup.fields("compression", s, young, tensile, shape_value), setup.runs_dir)
-        b = run_one(setup.fields("brazilian", s, young, tensile, shape_value), setup.runs_dir)
+        fc, fb = (setup.fields(t, s, young, tensile, shape_value) for t in ("compression", "brazilian"))
+        c, b = run_one(fc, setup.runs_dir), run_one(fb, setup.runs_dir)
+        if setup.ledger is not None:
+            setup.ledger.update({run_key(fc): c["wall_s"], run_key(fb): b["wall_s"]})
         out["fc"].append(c["fc_MPa"])
         out["E"].append(c["E_GPa"])
         out["ft"].append(b["ft_MPa"])
@@ -116,17 +119,22 @@ def solve_shape(setup, ratio_target):
     from scipy.optimize import brentq
 
     seeds = setup.shape_seeds or setup.seeds
+    evals = {}
 
     def f(x):
-        return measure(setup, setup.young0, setup.tensile0, x, seeds)["ratio_mean"] - ratio_target
+        evals[x] = measure(setup, setup.young0, setup.tensile0, x, seeds)["ratio_mean"] - ratio_target
+        return evals[x]
 
     lo, hi = setup.bracket
     flo, fhi = f(lo), f(hi)
     if flo * fhi > 0:
         raise RuntimeError(f"fc'/ft over {setup.shape} in [{lo}, {hi}] is {flo + ratio_target:.2f} .. {fhi + ratio_target:.2f}: "
                            f"the target {ratio_target:.2f} is not bracketed")
-    # one seed is noisy at the few-% level: a finer root than 1 % of the bracket buys nothing
-    return brentq(f, lo, hi, xtol=1e-2 * (hi - lo), rtol=1e-3, maxiter=10)
+    # one seed is noisy at the few-% level: a finer root than 1 % of the bracket buys nothing. Where the mean over
+    # the seeds is itself noisy in the shape (C30: fc'/ft jumps by +-5 % between shapes 0.003 apart, near the
+    # runaway), brentq may not converge: then the evaluated shape closest to the target is taken
+    root, info = brentq(f, lo, hi, xtol=1e-2 * (hi - lo), rtol=1e-3, maxiter=10, full_output=True, disp=False)
+    return root if info.converged else min(evals, key=lambda x: abs(evals[x]))
 
 
 def scale_material(young0, tensile0, E0, fc0, ft0, E_target, fc_target, ft_target):
@@ -146,12 +154,23 @@ def _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket):
     ref_setup = dataclasses.replace(setup, young0=young0, tensile0=tensile0, bracket=bracket)
     shape = solve_shape(ref_setup, ratio_t) if setup.shape else None
     ref = measure(setup, young0, tensile0, shape, setup.shape_seeds or setup.seeds)
+    if (setup.shape_seeds is None or tuple(setup.shape_seeds) == tuple(setup.seeds)) and _within(_errors(ref, tg, E_t), setup.tol_pct):
+        # the reference set itself meets the goal on all the seeds: it is the answer. Scaling it by a factor near 1
+        # would only draw the seed noise again (near C30's runaway, beta 1.1333 -> 1.136 moved one seed's fc' by -10 %)
+        return shape, young0, tensile0, ref
     young, tensile = scale_material(young0, tensile0, ref["E_mean"], ref["fc_mean"], ref["ft_mean"], E_t, tg["fc_MPa"], tg["ft_MPa"])
     return shape, young, tensile, measure(setup, young, tensile, shape)
 
 
 def _errors(fin, tg, E_t):
     return {k: 100 * (fin[k + "_mean"] - t) / t for k, t in (("fc", tg["fc_MPa"]), ("ft", tg["ft_MPa"]), ("E", E_t))}
+
+
+E_TOL_PCT = 5.0  # issue 6: E within 5 %
+
+
+def _within(err, tol_pct):
+    return max(abs(err["fc"]), abs(err["ft"])) <= tol_pct and abs(err["E"]) <= E_TOL_PCT
 
 
 def calibrate(grade, setup, E_target=None):
@@ -161,16 +180,15 @@ def calibrate(grade, setup, E_target=None):
     E_t = E_target or tg["E_GPa"]
     ratio_t = tg["fc_MPa"] / tg["ft_MPa"]
     young0, tensile0 = setup.young0, setup.tensile0
-    rounds, runs, runs_wall = [], 0, 0.0
+    setup = dataclasses.replace(setup, ledger={})
+    rounds = []
     for i in range(1 + max(0, setup.refine)):
         bracket = setup.bracket if i == 0 else (setup.refine_bracket or setup.bracket)
         shape, young, tensile, fin = _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket)
         err = _errors(fin, tg, E_t)
-        runs += fin["runs"]
-        runs_wall += fin["wall"]
         rounds.append({"young0": young0, "tensile0": tensile0, "bracket": list(bracket) if bracket else None, "shape": shape, "young": young, "tensile_strength": tensile,
                        "error_pct": err, "fc_over_ft": fin["ratio_mean"]})
-        if max(abs(err["fc"]), abs(err["ft"])) <= setup.tol_pct:
+        if _within(err, setup.tol_pct):
             break
         young0, tensile0 = young, tensile
     material = dict(young=young, tensile_strength=tensile, cohesion=setup.cohesion_over_tensile * tensile,
@@ -189,12 +207,45 @@ def calibrate(grade, setup, E_target=None):
         "seed_spread_pct": {k: fin[k + "_spread_pct"] for k in ("fc", "ft", "E")},
         "error_pct": err,
         "rounds": rounds,
-        "runs": runs,
+        "runs": len(setup.ledger),  # every run used: shape solves, references, final sets of all rounds
+        "runs_wall_s": sum(setup.ledger.values()),  # their simulations' own wall time (single-threaded)
         "wall_s": time.time() - t0,  # this call's wall time (less where runs came from calibration/runs/)
-        "final_set_wall_s": runs_wall,  # the simulations' own wall time of the final sets of all rounds
         "method": "shape by brentq on the mean fc'/ft over the shape seeds, Ec and T by scaling of their mean, final set over the seeds"
                   + ("; repeated at the last set's scale while |error| > tol_pct" if setup.refine else ""),
     }
+
+
+def validate(result, seeds, setup=None):
+    """The calibrated set of `result` (a <grade>.json) run on other packing seeds than it was solved on: an
+    out-of-sample check of the match. Returns {"seeds", "per_seed", "achieved", "error_pct", "seed_spread_pct"}."""
+    mat = result["material"]
+    # the grade's whole model (its shape value included) held fixed; runs_dir and the rest from setup
+    setup = dataclasses.replace(setup or Setup(), model=dict(result["model"]), shape=None, bracket=None, n=result["resolution"]["n"],
+                                cohesion_over_tensile=mat["cohesion"] / mat["tensile_strength"])
+    fin = measure(setup, mat["young"], mat["tensile_strength"], None, tuple(seeds))
+    tg = result["target"]
+    return {"seeds": list(seeds), "per_seed": {k: fin[k] for k in ("fc", "ft", "E")},
+            "achieved": {k: fin[k + "_mean"] for k in ("fc", "ft", "E")} | {"fc_over_ft": fin["ratio_mean"]},
+            "error_pct": _errors(fin, tg, tg["E_GPa"]), "seed_spread_pct": {k: fin[k + "_spread_pct"] for k in ("fc", "ft", "E")},
+            "runs_wall_s": fin["wall"]}
+
+
+def validation_md(results, command):
+    """Calibration seeds against other seeds: the table of calibration/README.md's validation."""
+    lines = [f"`{command}`", "",
+             "| grade | seeds | fc' target | fc' | err % | spread % | ft target | ft | err % | spread % | E | err % |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in results:
+        t = r["target"]
+        for name, d in (("calibration", {"seeds": r["resolution"]["seeds"], **{k: r[k] for k in ("achieved", "error_pct", "seed_spread_pct")}}),
+                        ("validation", r.get("validation"))):
+            if not d:
+                continue
+            a, e, s = d["achieved"], d["error_pct"], d["seed_spread_pct"]
+            f = lambda x: "-" if x is None else f"{x:.1f}"  # noqa: E731
+            lines.append(f"| {r['grade']} | {','.join(str(x) for x in d['seeds'])} ({name}) | {t['fc_MPa']:.2f} | {a['fc']:.2f} | {e['fc']:+.1f} | "
+                         f"{f(s['fc'])} | {t['ft_MPa']:.2f} | {a['ft']:.3f} | {e['ft']:+.1f} | {f(s['ft'])} | {a['E']:.1f} | {e['E']:+.1f} |")
+    return "\n".join(lines) + "\n"
 
 
 def write_grade(result, path=None):
@@ -205,12 +256,12 @@ def write_grade(result, path=None):
 def table_md(results, command):
     """The table of calibration/README.md: target, achieved (mean over seeds), error, seed spread per grade."""
     lines = [f"`{command}`", "",
-             "| grade | fc' target | fc' achieved | err % | spread % | ft target | ft achieved | err % | spread % | E target | E achieved | err % | spread % | model | runs | wall s |",
+             "| grade | fc' target | fc' achieved | err % | spread % | ft target | ft achieved | err % | spread % | E target | E achieved | err % | spread % | model | runs | runs' wall s |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         t, a, e, s = r["target"], r["achieved"], r["error_pct"], r["seed_spread_pct"]
         f = lambda x: "-" if x is None else f"{x:.1f}"  # noqa: E731
         lines.append(f"| {r['grade']} | {t['fc_MPa']:.2f} | {a['fc']:.2f} | {e['fc']:+.1f} | {f(s['fc'])} | {t['ft_MPa']:.2f} | {a['ft']:.3f} | "
                      f"{e['ft']:+.1f} | {f(s['ft'])} | {t['E_GPa']:.1f} | {a['E']:.1f} | {e['E']:+.1f} | {f(s['E'])} | "
-                     f"{json.dumps(r['model'])} | {r['runs']} | {r['wall_s']:.0f} |")
+                     f"{json.dumps(r['model'])} | {r['runs']} | {r.get('runs_wall_s', r['wall_s']):.0f} |")
     return "\n".join(lines) + "\n"

@@ -644,7 +644,7 @@ def session4(rows, best, results=RESULTS):
               + f". Removing the surface bias moves the frictionless fc' by {100 * (a0['fc'][0] / b0['fc'][0] - 1):+.0f} % and the frictional one by "
               f"{100 * (a30['fc'][0] / b30['fc'][0] - 1):+.0f} %: the frictionless loss is not in how the engine estimates the stress of the "
               "surface spheres"
-              + (f"; the frictional fc' falls because the core, where it fails, now looks less confined ({ratios[pc]['core']:.2f} against "
+              + (f"; the frictional fc' falls with the core's sigma_m, which the option lowers ({ratios[pc]['core']:.2f} against "
                  f"{m['core']:.2f}: the core has more contacts than the mean)" if pc in ratios else "")
               + ". The option stays off by default; the guard of issue 10 is not met by it either.", ""]
     return "\n".join(lines) + "\n"

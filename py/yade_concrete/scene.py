@@ -194,6 +194,15 @@ class LabTest:
         if p.vtk:
             os.makedirs(os.path.join(self.out.path, "vtk"), exist_ok=True)
             rec = ["spheres", "velocity", "intr"] + (["cpm"] if p.law == "cpm" else [])
+            if p.law == "concrete" and p.confinement_factor > 0:
+                # open bug (session 4): with the confinement engine in the scene, YADE's VTKRecorder crashed writing the
+                # interactions (SIGSEGV in vtkXMLWriter::WriteCellDataAppendedData) in 4 of 36 splitting runs at
+                # n 300 (--vtk 500, 3 runs at a time); 0 of 42 without confinement. Not understood: until it is,
+                # the interactions are not recorded for such scenes.
+                rec.remove("intr")
+                if self.verbose:
+                    print("[yade-concrete] --vtk: interactions not recorded with the confinement option (a crash in VTKRecorder, "
+                          "see scene.py); spheres and velocities are", flush=True)
             O.engines = O.engines + [w.VTKRecorder(iterPeriod=p.vtk, fileName=os.path.join(self.out.path, "vtk", "snap-"), recorders=rec,
                                                    label="vtk")]
 

@@ -77,3 +77,49 @@ def test_the_grades_load_their_calibration_and_provisional_pins_the_paper_law(gr
     q = P.resolve(test="brazilian", grade=grade, calibration="provisional")
     assert not q.calibrated and P.law_options_on(q) == {}
     assert (q.young, q.tensile_strength) == (P.PROVISIONAL[grade]["young"], P.PROVISIONAL[grade]["tensile_strength"])
+
+
+def test_validation_on_the_calibration_seeds_reuses_the_calibration_runs(monkeypatch):
+    """validate() keys its runs exactly as the calibration did: on the calibration's own seeds it finds every run in
+    calibration/runs/ (no simulation: building a scene fails here) and gives back the recorded means."""
+    import json
+    import os
+
+    from yade_concrete import scene
+
+    def no_run(*a, **k):
+        raise AssertionError("validate() started a simulation: its run keys differ from the calibration's")
+
+    monkeypatch.setattr(scene, "build", no_run)
+    with open(os.path.join(C.CAL_DIR, "C25.json")) as f:
+        r = json.load(f)
+    v = C.validate(r, r["resolution"]["seeds"])
+    for k in ("fc", "ft", "E"):
+        assert v["per_seed"][k] == r["per_seed"][k]
+        assert v["error_pct"][k] == pytest.approx(r["error_pct"][k], rel=1e-12)
+
+
+def test_calibrate_recovers_an_exactly_scaling_model(monkeypatch, tmp_path):
+    """A stand-in for the simulations with the model's exact scaling: fc' = 10 x T, ft = T, E = 0.9 young (x the
+    shape). For C25 (fc' 29.08, ft 1.20, E 4.7 sqrt(29.08) GPa) the answer is known by hand: x = 29.08 / (10 * 1.20)
+    = 2.4233, T = 1.20 MPa, young = E / 0.9. brentq stops within 1 % of the bracket, so the strengths come within
+    that; E is exact. Every distinct run is counted once, with its wall time."""
+    import math
+
+    calls = []
+
+    def fake_run_one(fields, runs_dir):
+        calls.append(C.run_key(fields))
+        x, T, young = fields["confinement_factor"], fields["tensile_strength"], fields["young"]
+        return {"fc_MPa": 10 * x * T / 1e6, "ft_MPa": T / 1e6, "E_GPa": 0.9 * young / 1e9, "wall_s": 2.0}
+
+    monkeypatch.setattr(C, "run_one", fake_run_one)
+    s = C.Setup(seeds=(1, 2), shape="confinement_factor", bracket=(1.0, 4.0), young0=30e9, tensile0=10e6, runs_dir=str(tmp_path))
+    r = C.calibrate("C25", s)
+    E_t = 4.7 * math.sqrt(29.08)
+    assert r["model"]["confinement_factor"] == pytest.approx(29.08 / 12.0, abs=0.03)
+    assert r["material"]["young"] == pytest.approx(E_t / 0.9 * 1e9, rel=1e-12)
+    assert r["material"]["tensile_strength"] == pytest.approx(1.2e6, rel=0.01)
+    assert abs(r["error_pct"]["fc"]) < 1.0 and abs(r["error_pct"]["ft"]) < 1.0 and r["error_pct"]["E"] == pytest.approx(0, abs=1e-9)
+    assert r["runs"] == len(set(calls)) and r["runs_wall_s"] == 2.0 * len(set(calls))
+    assert len(r["rounds"]) == 1  # within the goal after one round: no refinement

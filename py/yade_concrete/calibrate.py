@@ -186,8 +186,8 @@ def calibrate(grade, setup, E_target=None):
         bracket = setup.bracket if i == 0 else (setup.refine_bracket or setup.bracket)
         shape, young, tensile, fin = _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket)
         err = _errors(fin, tg, E_t)
-        rounds.append({"young0": young0, "tensile0": tensile0, "bracket": list(bracket) if bracket else None, "shape": shape, "young": young, "tensile_strength": tensile,
-                       "error_pct": err, "fc_over_ft": fin["ratio_mean"]})
+        rounds.append({"young0": young0, "tensile0": tensile0, "bracket": list(bracket) if bracket else None, "shape": shape,
+                       "young": young, "tensile_strength": tensile, "error_pct": err, "fc_over_ft": fin["ratio_mean"]})
         if _within(err, setup.tol_pct):
             break
         young0, tensile0 = young, tensile

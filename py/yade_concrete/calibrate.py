@@ -230,6 +230,10 @@ def validate(result, seeds, setup=None):
             "runs_wall_s": fin["wall"]}
 
 
+def _spread(x):
+    return "-" if x is None else f"{x:.1f}"  # one seed: no spread
+
+
 def validation_md(results, command):
     """Calibration seeds against other seeds: the table of calibration/README.md's validation."""
     lines = [f"`{command}`", "",
@@ -242,9 +246,8 @@ def validation_md(results, command):
             if not d:
                 continue
             a, e, s = d["achieved"], d["error_pct"], d["seed_spread_pct"]
-            f = lambda x: "-" if x is None else f"{x:.1f}"  # noqa: E731
             lines.append(f"| {r['grade']} | {','.join(str(x) for x in d['seeds'])} ({name}) | {t['fc_MPa']:.2f} | {a['fc']:.2f} | {e['fc']:+.1f} | "
-                         f"{f(s['fc'])} | {t['ft_MPa']:.2f} | {a['ft']:.3f} | {e['ft']:+.1f} | {f(s['ft'])} | {a['E']:.1f} | {e['E']:+.1f} |")
+                         f"{_spread(s['fc'])} | {t['ft_MPa']:.2f} | {a['ft']:.3f} | {e['ft']:+.1f} | {_spread(s['ft'])} | {a['E']:.1f} | {e['E']:+.1f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -260,8 +263,7 @@ def table_md(results, command):
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         t, a, e, s = r["target"], r["achieved"], r["error_pct"], r["seed_spread_pct"]
-        f = lambda x: "-" if x is None else f"{x:.1f}"  # noqa: E731
-        lines.append(f"| {r['grade']} | {t['fc_MPa']:.2f} | {a['fc']:.2f} | {e['fc']:+.1f} | {f(s['fc'])} | {t['ft_MPa']:.2f} | {a['ft']:.3f} | "
-                     f"{e['ft']:+.1f} | {f(s['ft'])} | {t['E_GPa']:.1f} | {a['E']:.1f} | {e['E']:+.1f} | {f(s['E'])} | "
+        lines.append(f"| {r['grade']} | {t['fc_MPa']:.2f} | {a['fc']:.2f} | {e['fc']:+.1f} | {_spread(s['fc'])} | {t['ft_MPa']:.2f} | {a['ft']:.3f} | "
+                     f"{e['ft']:+.1f} | {_spread(s['ft'])} | {t['E_GPa']:.1f} | {a['E']:.1f} | {e['E']:+.1f} | {_spread(s['E'])} | "
                      f"{json.dumps(r['model'])} | {r['runs']} | {r.get('runs_wall_s', r['wall_s']):.0f} |")
     return "\n".join(lines) + "\n"

@@ -12,6 +12,14 @@ from test_law import E, NU, T, bond_first_step, engines, material, pull_until_br
 R = 1e-3
 
 
+def confined_engines(**attrs):
+    """test_law's engines (bonding range 1.05) with a ConcreteConfinement(**attrs) placed before InteractionLoop."""
+    engines(1.05)
+    conf = ConcreteConfinement(**attrs)
+    O.engines = O.engines[:2] + [conf] + O.engines[2:]
+    return conf
+
+
 def law():
     return O.engines[2].lawDispatcher.functors[0] if len(O.engines) == 4 else O.engines[3].lawDispatcher.functors[0]
 
@@ -30,9 +38,7 @@ def test_signed_mean_stress_counts_tension(signed):
     Ft): sigma_A = (Fc l_c - Ft l_t) / (4 pi R^3) signed, Fc l_c / (4 pi R^3) compressive-only."""
     m = material(tensileStrength=1e12, cohesion=1e12)
     A, B, D = (O.bodies.append(utils.sphere(p, R, material=m, fixed=True)) for p in [(0, 0, 0), (0, 0, 2 * R), (2 * R, 0, 0)])
-    engines(1.05)
-    conf = ConcreteConfinement(signedStress=signed)
-    O.engines = O.engines[:2] + [conf] + O.engines[2:]
+    conf = confined_engines(signedStress=signed)
     O.dt = 1e-7
     bond_first_step(1.05)
     delta, d = 2e-6, 1e-6
@@ -61,9 +67,7 @@ def test_mean_stress_counts_the_platen_when_asked(all_contacts):
     pm = O.materials.append(FrictMat(young=2 * E, poisson=0.3, frictionAngle=0, density=7800))
     A, B = (O.bodies.append(utils.sphere(p, R, material=m, fixed=True)) for p in [(0, 0, 0), (2 * R, 0, 0)])
     W = O.bodies.append(utils.wall(R, axis=2, sense=-1, material=pm))
-    engines(1.05)
-    conf = ConcreteConfinement(signedStress=True, allContacts=all_contacts)
-    O.engines = O.engines[:2] + [conf] + O.engines[2:]
+    conf = confined_engines(signedStress=True, allContacts=all_contacts)
     O.dt = 1e-7
     bond_first_step(1.05)
     delta = 2e-6
@@ -90,9 +94,7 @@ def test_per_contact_mean_stress_is_the_mean_field_value():
     s zbar / 1 = 2s zbar / 2 = 4s/3 for all three, as in the bulk of a uniformly stressed packing."""
     m = material(tensileStrength=1e12, cohesion=1e12)
     A, B, C_ = (O.bodies.append(utils.sphere((x, 0, 0), R, material=m, fixed=True)) for x in (0, 2 * R, 4 * R))
-    engines(1.05)
-    conf = ConcreteConfinement(signedStress=True, perContact=True)
-    O.engines = O.engines[:2] + [conf] + O.engines[2:]
+    conf = confined_engines(signedStress=True, perContact=True)
     O.dt = 1e-7
     bond_first_step(1.05)
     delta = 1e-6
@@ -121,9 +123,7 @@ def test_confinement_cap_limits_the_gain():
     m = material()
     A, D, B, Eb = (O.bodies.append(utils.sphere(p, R, material=m, fixed=True)) for p in
                    [(0, 0, 0), (2 * R - 1e-9, 0, 0), (0, 0, 2 * R - 1e-9), (2 * R - 1e-9, 0, 2 * R - 1e-9)])
-    engines(1.05)
-    conf = ConcreteConfinement()
-    O.engines = O.engines[:2] + [conf] + O.engines[2:]
+    conf = confined_engines()
     lw = law()
     lw.confinement, lw.confinementFactor, lw.confinementCap = conf, beta, cap
     O.dt = 1e-7

@@ -92,6 +92,9 @@ def worker(law, n, steps, range_, timing=False, order="packing", verlet=0.1, aft
     O.step()
     O.engines[1].boundDispatcher.functors[0].aabbEnlargeFactor = 1.0
     O.engines[2].geomDispatcher.functors[0].interactionDetectionFactor = 1.0
+    if after_bonding == "reload-unsorted":  # fresh interactions, allocated in the container's (the collider's sweep) order
+        O.saveTmp("bench")
+        O.loadTmp("bench")
     if after_bonding in ("collide", "reload"):  # the collider now drops the potential pairs the bonding range's bounds found
         O.engines[1]()
     if after_bonding == "reload":  # fresh interactions, allocated and stored in (id1, id2) order
@@ -135,10 +138,11 @@ def main():
     ap.add_argument("--out", default=os.path.join(REPO, "bench", "law.json"))
     ap.add_argument("--worker")
     ap.add_argument("--timing", action="store_true", help="also time each engine (O.timingEnabled): ms per step")
-    ap.add_argument("--after-bonding", default="keep", choices=("keep", "collide", "reload"),
+    ap.add_argument("--after-bonding", default="keep", choices=("keep", "collide", "reload", "reload-unsorted"),
                     help="after the bonding step: keep the container as it is (the scenes), run the collider once (drops the "
-                         "stale potential pairs of the enlarged bounds), or that and a save/load with serializeSorted (fresh "
-                         "interactions in (id1, id2) order)")
+                         "stale potential pairs of the enlarged bounds), that and a save/load with serializeSorted (fresh "
+                         "interactions in (id1, id2) order), or a save/load alone (reload-unsorted: fresh interactions in "
+                         "the container's order, no stale pairs)")
     ap.add_argument("--order", default="packing",
                     help="body order: 'packing' (randomDensePack's, as the scenes' grown packings: random), 'spatial' (Morton order, "
                          "spatial_order), "

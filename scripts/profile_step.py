@@ -6,19 +6,48 @@
 
 The C25 compression scene at 2,000 spheres (the main job's law and engines), 230 steps after bonding.
 `--direct`: without the scene's ConcreteForceFlush, so that the law adds every contact force to O.forces itself.
+
+`--timing [--n N] [--strain-rate R] [--steps K]` instead: YADE's own engine timers (O.timingEnabled, wall clock)
+over the whole loading of the scene, or its first K steps, printed as ms per step for each engine, e.g.
+`build/yade-concrete -j2 -n -x scripts/profile_step.py --timing --n 10000 --strain-rate 0.585`.
 """
+import argparse
 import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "py"))
-from yade_concrete import boot; boot.boot()
+ap = argparse.ArgumentParser()
+ap.add_argument("--direct", action="store_true")
+ap.add_argument("--timing", action="store_true")
+ap.add_argument("--n", type=int, default=2000)
+ap.add_argument("--strain-rate", type=float, default=None)
+ap.add_argument("--steps", type=int, default=None)
+a = ap.parse_args(sys.argv[1:])
+if "yade" not in sys.modules:
+    from yade_concrete import boot; boot.boot()
 from yade_concrete import params as P, scene
 from yade import O
-p = P.resolve(test="compression", n=2000, plots=False, progress=False, calibration=P.PROVISIONAL_NAME)  # the paper's law, as docs/profile.md
+kw = {"strain_rate": a.strain_rate} if a.strain_rate else {}
+p = P.resolve(test="compression", n=a.n, plots=False, progress=False, calibration=P.PROVISIONAL_NAME, **kw)  # the paper's law, as docs/profile.md
 t = scene.LabTest(p, out=None, verbose=False)
-if "--direct" in sys.argv[1:]:
+if a.direct:
     O.engines = [e for e in O.engines if e.label != "forceFlush"]
-O.run(200, True)   # past the start
-O.engines[-1].dead = True  # the sampler (Python) out of the profile
-O.run(30, True)
-print("done", O.iter)
+if a.timing:
+    import time
+
+    O.timingEnabled = True
+    for e in O.engines:
+        e.execTime = 0
+    i0, t0 = O.iter, time.time()
+    scene.run(t, max_steps=a.steps)
+    steps, wall = O.iter - i0, time.time() - t0
+    ms = {e.label or e.__class__.__name__: e.execTime * 1e-6 / steps for e in O.engines}
+    print(f"TIMING n {len(t.ids)} spheres, {steps} steps, {wall:.1f} s wall = {1e3 * wall / steps:.2f} ms per step; "
+          f"interactions at the end {len(O.interactions)}; collider runs {O.engines[1].numAction}")
+    for k, v in ms.items():
+        print(f"  {k:28s} {v:8.3f} ms per step ({100 * v * steps / 1e3 / wall:5.1f} %)")
+else:
+    O.run(200, True)   # past the start
+    O.engines[-1].dead = True  # the sampler (Python) out of the profile
+    O.run(30, True)
+    print("done", O.iter)

@@ -1,0 +1,106 @@
+"""Wall time of the C25 compression scene against particle count, at the quasi-static rate of each size (issue 7).
+
+/usr/bin/python3 scripts/bench_scaling.py [--n 1000,2000,4000,10000] [--threads 1,2] [--repeats 2] [--out bench/scaling.json]
+
+Each run is the user's command, `build/yade-concrete -jJ -n -x scripts/compression.py --calibration provisional
+--n N --strain-rate r(N) --no-plots`, in a fresh process; sizes and thread counts alternate within a repeat, so
+that a slow spell of the shared host hits all of them. The rate keeps the loading time a fixed multiple of the
+wave transit time across the specimen (D ~ N^(1/3)): r(N) = rate0 (2000 / N)^(1/3), rate0 = 1/s the balanced
+preset's, quasi-static at N 2000 (bench/README.md, strain-rate axis). The run's own `wall_s` (summary.json: the
+loading, without building the packing) is taken, its median over the repeats, and the exponent is the
+least-squares slope of log(wall) on log(particles); the same for steps and for the time per step.
+"""
+
+import argparse
+import json
+import math
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(REPO, "py"))
+
+
+def rate(n, rate0):
+    return round(rate0 * (2000 / n) ** (1 / 3), 4)
+
+
+def run(n, threads, rate0, seed):
+    with tempfile.TemporaryDirectory(prefix="bench-scaling-") as d:
+        out = os.path.join(d, "run")
+        cmd = [os.path.join(REPO, "build", "yade-concrete"), f"-j{threads}", "-n", "-x", os.path.join(REPO, "scripts", "compression.py"),
+               "--calibration", "provisional", "--n", str(n), "--seed", str(seed), "--strain-rate", str(rate(n, rate0)), "--no-plots",
+               "--out", out]
+        r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
+        path = os.path.join(out, "summary.json")
+        if r.returncode != 0 or not os.path.isfile(path):
+            raise RuntimeError(f"run failed (n {n}, -j{threads}): {' '.join(cmd)}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}")
+        with open(path) as f:
+            s = json.load(f)
+    return {k: s[k] for k in ("n_particles", "steps", "wall_s", "fc_MPa")} | {"n": n, "threads": threads, "strain_rate": rate(n, rate0)}
+
+
+def slope(xs, ys):
+    """Least-squares slope of log(y) on log(x)."""
+    lx, ly = [math.log(x) for x in xs], [math.log(y) for y in ys]
+    mx, my = statistics.mean(lx), statistics.mean(ly)
+    return sum((a - mx) * (b - my) for a, b in zip(lx, ly)) / sum((a - mx) ** 2 for a in lx)
+
+
+def summarize(runs):
+    rows, exps = [], {}
+    for j in sorted({r["threads"] for r in runs}):
+        pts = []
+        for n in sorted({r["n"] for r in runs if r["threads"] == j}):
+            rs = [r for r in runs if r["threads"] == j and r["n"] == n]
+            wall = statistics.median(r["wall_s"] for r in rs)
+            row = {"threads": j, "n": n, "n_particles": rs[0]["n_particles"], "strain_rate": rs[0]["strain_rate"], "steps": rs[0]["steps"],
+                   "wall_s": wall, "walls": [round(r["wall_s"], 2) for r in rs], "ms_per_step": 1e3 * wall / rs[0]["steps"],
+                   "fc_MPa": rs[0]["fc_MPa"]}
+            rows.append(row)
+            pts.append(row)
+        if len(pts) >= 2:
+            xs = [p["n_particles"] for p in pts]
+            exps[j] = {k: slope(xs, [p[k] for p in pts]) for k in ("wall_s", "steps", "ms_per_step")}
+    return rows, exps
+
+
+def table(rows, exps):
+    lines = ["| threads | n | spheres | rate /s | steps | wall s (median; runs) | ms per step | fc' MPa |", "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| -j{r['threads']} | {r['n']} | {r['n_particles']} | {r['strain_rate']} | {r['steps']} | {r['wall_s']:.1f} ({', '.join(map(str, r['walls']))}) "
+                     f"| {r['ms_per_step']:.2f} | {r['fc_MPa']:.2f} |")
+    lines.append("")
+    for j, e in exps.items():
+        lines.append(f"-j{j}: wall ~ N^{e['wall_s']:.2f} (steps N^{e['steps']:.2f}, time per step N^{e['ms_per_step']:.2f})")
+    return "\n".join(lines)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--n", default="1000,2000,4000,10000")
+    ap.add_argument("--threads", default="1,2")
+    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--rate0", type=float, default=1.0, help="strain rate at n 2000 (default 1/s, the balanced preset)")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--out", default=os.path.join(REPO, "bench", "scaling.json"))
+    a = ap.parse_args()
+    ns, js = [int(x) for x in a.n.split(",")], [int(x) for x in a.threads.split(",")]
+    runs = []
+    for rep in range(a.repeats):
+        for n in (ns if rep % 2 == 0 else ns[::-1]):
+            for j in (js if (rep + ns.index(n)) % 2 == 0 else js[::-1]):
+                r = run(n, j, a.rate0, a.seed)
+                runs.append(r)
+                print(f"repeat {rep + 1}: n {n} -j{j}: {r['n_particles']} spheres, {r['steps']} steps, {r['wall_s']:.1f} s", flush=True)
+    rows, exps = summarize(runs)
+    with open(a.out, "w") as f:
+        json.dump({"command": " ".join(["scripts/bench_scaling.py"] + sys.argv[1:]), "runs": runs, "rows": rows, "exponents": exps}, f, indent=1)
+    print(table(rows, exps))
+
+
+if __name__ == "__main__":
+    main()

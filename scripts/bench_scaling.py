@@ -13,19 +13,17 @@ least-squares slope of log(wall) on log(particles); the same for steps and for t
 
 import argparse
 import json
-import math
 import os
 import statistics
 import subprocess
 import sys
 import tempfile
 
+import numpy as np
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, "py"))
-
-
-def rate(n, rate0):
-    return round(rate0 * (2000 / n) ** (1 / 3), 4)
+from yade_concrete.tradeoff import scaling_rate as rate  # noqa: E402  (rate0 at n 2000, scaled as n^(-1/3))
 
 
 def run(n, threads, rate0, seed):
@@ -45,9 +43,7 @@ def run(n, threads, rate0, seed):
 
 def slope(xs, ys):
     """Least-squares slope of log(y) on log(x)."""
-    lx, ly = [math.log(x) for x in xs], [math.log(y) for y in ys]
-    mx, my = statistics.mean(lx), statistics.mean(ly)
-    return sum((a - mx) * (b - my) for a, b in zip(lx, ly)) / sum((a - mx) ** 2 for a in lx)
+    return float(np.polyfit(np.log(xs), np.log(ys), 1)[0])
 
 
 def summarize(runs):

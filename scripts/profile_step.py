@@ -43,7 +43,7 @@ if a.timing:
     steps, wall = O.iter - i0, time.time() - t0
     ms = {e.label or e.__class__.__name__: e.execTime * 1e-6 / steps for e in O.engines}
     print(f"TIMING n {len(t.ids)} spheres, {steps} steps, {wall:.1f} s wall = {1e3 * wall / steps:.2f} ms per step; "
-          f"interactions at the end {len(O.interactions)} in the loop, {sum(1 for i in O.interactions if i.isReal)} real; "
+          f"interactions at the end {len(O.interactions)} in the loop, {O.interactions.countReal()} real; "
           f"collider runs {O.engines[1].numAction}")
     for k, v in ms.items():
         print(f"  {k:28s} {v:8.3f} ms per step ({100 * v * steps / 1e3 / wall:5.1f} %)")

@@ -42,8 +42,13 @@ KEYS = {"compression": ("fc_MPa", "E_GPa"), "brazilian": ("ft_MPa",)}
 SCALING_N = [1000, 2000, 4000, 10000]
 
 
+def scaling_rate(n, rate0=BASE["strain_rate"]):
+    """The quasi-static rate of size n: rate0 at BASE's n, scaled as 1 / D ~ n^(-1/3) (loading time / transit time fixed)."""
+    return round(rate0 * (BASE["n"] / n) ** (1 / 3), 4)
+
+
 def scaling_fields(n):
-    return dict(BASE, n=n, strain_rate=round(BASE["strain_rate"] * (BASE["n"] / n) ** (1 / 3), 4))
+    return dict(BASE, n=n, strain_rate=scaling_rate(n))
 
 
 def points(tests=("compression", "brazilian"), seeds=(1, 2, 3), axes=None, scaling=True):

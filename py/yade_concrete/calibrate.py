@@ -85,7 +85,7 @@ class Setup:
         # the loading of the balanced preset, pinned in the fields (and so in the run keys of calibration/runs/)
         loading = {k: v for k, v in P.preset_fields("balanced", test).items() if k != "n"}
         f = dict(test=test, grade="C25", n=self.n, seed=seed, young=young, tensile_strength=tensile,
-                 cohesion=self.cohesion_over_tensile * tensile, **loading, **self.model)
+                 cohesion=self.cohesion_over_tensile * tensile, **loading, **P.for_test(self.model, test))
         if self.shape:
             f[self.shape] = shape_value
         return f

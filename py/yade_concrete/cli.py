@@ -30,7 +30,7 @@ def parser(test):
     for name in ("n", "radius", "diameter", "aspect", "size_spread", "seed", "strain_rate", "damping", "young", "poisson", "friction_angle",
                  "density", "cohesion", "tensile_strength", "bond_range", "dt_safety", "stop_fraction", "strain_limit", "sample_every",
                  "platen_friction", "platen_young", "cpm_rel_ductility", "agree_tol", "checkpoint_every",
-                 "confinement_factor", "confinement_cap", "weibull_modulus", "rolling_friction", "rolling_stiffness"):
+                 "confinement_factor", "confinement_cap", "weibull_modulus", "rolling_friction", "rolling_stiffness", "end_cap"):
         t = types[name]
         conv = int if t in (int, "int") or name in ("n", "seed", "sample_every", "checkpoint_every") else float
         ap.add_argument(P.cli_flag(name), dest=name, type=conv, default=None)
@@ -77,6 +77,8 @@ def main(test, argv=None):
         out = p.out or os.path.join("runs", f"{test}-{p.grade}-{p.law}-n{P.estimate_n(p)}-s{p.seed}-{time.strftime('%Y%m%d-%H%M%S')}")
         from . import output, scene
 
+        if mpi_workers and p.end_cap > 0:
+            raise P.ParamError("end_cap (--end-cap) and --mpi together: the workers bond their spheres anew, without the cap")
         if not mpi_workers:  # with --mpi, the master checks it (every rank runs this script)
             output.check_out(out)
     except P.ParamError as e:

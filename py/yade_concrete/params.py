@@ -180,6 +180,7 @@ class Params:
     clump: str = None  # particle shape (issue 10): None = spheres; a CLUMP_TEMPLATES name = each particle a rigid clump of that many spheres
     clump_overlap: float = 0.5  # 1 - (centre distance of neighbour members) / (2 member radius); 0: touching members
     dense_packing: bool = False  # grow the packing slowly towards random close packing (specimen.DENSE); reports its solid fraction
+    end_cap: float = 0.0  # capped ends (issue 10): bonds between spheres whose centres lie within end_cap x radius of a platen face never break (0: off)
     # loading
     strain_rate: float = 0.5  # 1/s: platen closing speed / (H or D)
     damping: float = 0.4  # NewtonIntegrator.damping = alpha of the paper's eq. (9)
@@ -201,6 +202,14 @@ class Params:
 
     def as_dict(self):
         return dataclasses.asdict(self)
+
+
+COMPRESSION_ONLY = ("end_cap",)  # fields of the compression test only: a model that holds them leaves them out of the other tests
+
+
+def for_test(fields, test):
+    """The fields a model gives a test: without the compression-only ones (COMPRESSION_ONLY) for the other tests."""
+    return {k: v for k, v in fields.items() if test == "compression" or k not in COMPRESSION_ONLY}
 
 
 class ParamError(ValueError):
@@ -262,7 +271,7 @@ def resolve(**kw):
         p.calibrated = True
         if p.law == "concrete":
             defaults = {f.name: f.default for f in dataclasses.fields(Params)}
-            for k, v in cal["model"].items():
+            for k, v in for_test(cal["model"], p.test).items():
                 if k not in base or base[k] == defaults.get(k):
                     setattr(p, k, v)
         if cal["n"] and p.n is None and p.diameter is None and "n" not in base:
@@ -338,6 +347,12 @@ def _validate(p):
     _positive(p, ["clump_overlap"], allow_zero=True)
     if not isinstance(p.dense_packing, bool):
         raise ParamError(f"dense_packing ({cli_flag('dense_packing')}) must be true or false, got {p.dense_packing!r}")
+    _positive(p, ["end_cap"], allow_zero=True)
+    if p.end_cap > 0 and p.test != "compression":
+        raise ParamError(f"end_cap ({cli_flag('end_cap')}) caps the ends of the compression cylinder; the {p.test} test loads "
+                         "its specimen through bearing strips, leave it 0 there")
+    if p.end_cap > 0 and p.law != "concrete":
+        raise ParamError(f"end_cap ({cli_flag('end_cap')}) needs our law (--law concrete), got --law {p.law}")
     if not p.clump_overlap < 0.95:
         raise ParamError(f"clump_overlap ({cli_flag('clump_overlap')}) must be in [0, 0.95), got {p.clump_overlap!r}")
 

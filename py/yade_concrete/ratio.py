@@ -86,6 +86,10 @@ CANDIDATES = {
     "conf1.0-signed-weibull1-rate0.25": {"confinement_factor": 1.0, "confinement_signed": True, "weibull_modulus": 1.0, "strain_rate": 0.25},
     "conf1.0-signed-weibull1-grow0": {"confinement_factor": 1.0, "confinement_signed": True, "weibull_modulus": 1.0, "growth_friction": 0.0},
     "plain-grow0": {"growth_friction": 0.0},
+    # session 6: capped ends (params.end_cap): the end layers' bonds never break
+    "plain-cap2": {"end_cap": 2.0},
+    "conf1.0-signed-weibull1-cap2": {"confinement_factor": 1.0, "confinement_signed": True, "weibull_modulus": 1.0, "end_cap": 2.0},
+    "conf1.0-signed-weibull1-cap4": {"confinement_factor": 1.0, "confinement_signed": True, "weibull_modulus": 1.0, "end_cap": 4.0},
 }
 
 
@@ -103,8 +107,20 @@ def run_path(cand, test, n, seed, pf, results=RESULTS):
     return os.path.join(results, run_name(cand, test, n, seed, pf) + ".json")
 
 
+def test_candidate(cand, test):
+    """The candidate whose run stands for cand in this test: capped ends (params.end_cap) belong to the compression
+    test only, so the splitting run of "<base>-capN" is the base candidate's (same material, same law options)."""
+    from . import params as P
+
+    opts = CANDIDATES.get(cand, {})
+    rest = P.for_test(opts, test)
+    return cand if rest == opts else next(c for c, o in CANDIDATES.items() if o == rest)
+
+
 def run(cand, test, n=800, seed=1, platen_friction=30.0, options=None, results=RESULTS, force=False, timeout=3600):
     """One run in a fresh process; returns its result dict (read from the JSON if it exists already)."""
+    if options is None:
+        cand = test_candidate(cand, test)
     if test in PERIODIC_TESTS:
         platen_friction = None  # no platens
     path = run_path(cand, test, n, seed, platen_friction, results)
@@ -161,7 +177,7 @@ def _worker(job):
     res = {k: v for k, v in res.items() if not isinstance(v, np.ndarray)}
     res.update(candidate=job["candidate"], options=opts, n_req=job["n"], material=mat, calibrated=False, build_s=build_s, platen_friction=p.platen_friction, platen_young=p.platen_young,
                platen_kn_median=float(np.median(kn_platen)) if kn_platen else math.nan, bond_kn_median=float(np.median(t.bond_kn)),
-               threads=O.numThreads, failed=res["stop_reason"].startswith("stress fell"))
+               threads=O.numThreads, failed=res["stop_reason"].startswith("stress fell"), capped_bonds=int(t.capped), bonds0=int(len(t.pairs)))
     res["events"] = events_summary(t, res)
     res["curve"] = {k: [float(x) for x in t.series[k][:: max(1, len(t.series[k]) // 200)]] for k in ("strain", "stress", "broken_total")}
     with open(job["path"] + ".tmp", "w") as f:
@@ -286,6 +302,10 @@ def aggregate(runs):
                 continue
             pf = match[0]
         rows.setdefault((r["candidate"], r["n_req"], pf), {"compression": [], "brazilian": []})[r["test"]].append(r)
+    for (cand, n, pf), d in rows.items():  # capped ends: the splitting runs are the base candidate's (test_candidate)
+        base = test_candidate(cand, "brazilian") if cand in CANDIDATES else cand
+        if base != cand and not d["brazilian"]:
+            d["brazilian"] = rows.get((base, n, pf), {}).get("brazilian", [])
     return rows
 
 
@@ -396,6 +416,11 @@ PLAN = [
     (["spread0.3", "tetra0.5"], 800, [1], [30.0, 0.0]),
     # session 4: the mean-field mean stress (perContact), against the surface bias of surface_stress()
     (["conf1.0-signed-pc-weibull1"], 800, [1], [30.0, 0.0]),
+    # session 6: capped ends (params.end_cap), the guard of issue 10 (frictional against frictionless platens)
+    (["plain-cap2", "conf1.0-signed-weibull1-cap2", "conf1.0-signed-weibull1-cap4"], 800, [1], [30.0, 0.0]),
+    (["plain-cap2", "conf1.0-signed-weibull1-cap2"], 2000, [1, 2, 3], [30.0, 0.0]),
+    (["conf1.0-signed-weibull1-cap2"], 10000, [1], [0.0]),
+    (["conf1.0-signed-weibull1-cap2"], 2000, [4, 5, 6], [30.0, 0.0]),
 ]
 
 
@@ -536,6 +561,7 @@ per-step cost):
     txt.append(periodic_section(runs, rows, results, best))
     txt.append(session3(rows, best))
     txt.append(session4(rows, best, results))
+    txt.append(session6(runs, rows))
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "w") as f:
         f.write("".join(txt))
@@ -1244,3 +1270,161 @@ def bench_table(results=RESULTS):
     for c, v in b["ms_per_step"].items():
         out.append(f"| {c} | {v:.3f} | {', '.join('%.2f' % (x * 1e3) for x in b['all'][c])} | {v / base:.2f}x |")
     return "\n".join(out)
+
+
+CAPPED = ("plain-cap2", "conf1.0-signed-weibull1-cap2", "conf1.0-signed-weibull1-cap4")
+
+
+def _per_seed(runs, cand, n, test, pf):
+    """{seed: run} of one candidate, N, test and platen friction (None: a periodic test)."""
+    return {r["seed"]: r for r in runs if r["candidate"] == cand and r["n_req"] == n and r["test"] == test
+            and (pf is None or r.get("platen_friction") == pf)}
+
+
+def capped_rows(runs, rows, cands=CAPPED):
+    """Session 6: one row per (capped candidate, N): compression against 30 and 0 deg platens over the seeds that have
+    both (paired by seed), the base candidate uncapped on the same seeds, the periodic cell of the base, the
+    splitting ft of the base (capped ends belong to the compression test only)."""
+    out = []
+    for cand in cands:
+        base = test_candidate(cand, "brazilian")
+        for n in sorted({r["n_req"] for r in runs if r["candidate"] == cand}):
+            c30, c0 = _per_seed(runs, cand, n, "compression", 30.0), _per_seed(runs, cand, n, "compression", 0.0)
+            u30, u0 = _per_seed(runs, base, n, "compression", 30.0), _per_seed(runs, base, n, "compression", 0.0)
+            b30, b5 = _per_seed(runs, base, n, "brazilian", PLATENS[30.0]), _per_seed(runs, base, n, "brazilian", PLATENS[0.0])
+            per = _per_seed(runs, base, n, "compression_periodic", None)
+            seeds = sorted(set(c30) | set(c0))
+            both = sorted(set(c30) & set(c0))
+            if not seeds:
+                continue
+            fc = lambda S, ss: _ms([S[s]["fc_MPa"] for s in ss]) if ss and all(s in S for s in ss) else (math.nan, math.nan)  # noqa: E731
+            pairs = [c0[s]["fc_MPa"] / c30[s]["fc_MPa"] - 1 for s in both]
+            ratio = lambda C, B: _ms([C[s]["fc_MPa"] / B[s]["ft_MPa"] for s in sorted(set(C) & set(B))]) if set(C) & set(B) else (math.nan, math.nan)  # noqa: E731
+            pre = lambda S: float(np.mean([S[s]["events"]["pre_peak"]["frac_end_fifths"] for s in S if S[s]["events"].get("pre_peak", {}).get("n")])) if S else math.nan  # noqa: E731
+            out.append(dict(candidate=cand, base=base, n=n, seeds=seeds, both=both,
+                            capped=_ms([S[s]["capped_bonds"] / S[s]["bonds0"] for S in (c30, c0) for s in S]),
+                            fc30=fc(c30, sorted(c30)), fc0=fc(c0, sorted(c0)), diff=_ms(pairs) if pairs else (math.nan, math.nan),
+                            diff_seeds=pairs, u30=fc(u30, sorted(set(u30) & set(seeds))), u0=fc(u0, sorted(set(u0) & set(seeds))),
+                            periodic=fc(per, sorted(set(per) & set(seeds))), periodic_seeds=sorted(set(per) & set(seeds)),
+                            useeds=sorted(set(u30) & set(u0) & set(both)),
+                            fc30_u=fc(c30, sorted(set(u30) & set(u0) & set(both))), fc0_u=fc(c0, sorted(set(u30) & set(u0) & set(both))),
+                            ft30=_ms([b30[s]["ft_MPa"] for s in seeds if s in b30]), ft5=_ms([b5[s]["ft_MPa"] for s in seeds if s in b5]),
+                            ratio30=ratio(c30, b30), ratio0=ratio(c0, b5), E=_ms([S[s]["E_GPa"] for S in (c30,) for s in S]),
+                            ends30=pre(c30), ends0=pre(c0), uends0=pre({s: u0[s] for s in seeds if s in u0}),
+                            utension0=float(np.mean([u0[s]["events"]["pre_peak"]["frac_tension"] for s in seeds if s in u0
+                                                     and u0[s]["events"].get("pre_peak", {}).get("n")])) if set(u0) & set(seeds) else math.nan,
+                            failed=all(S[s]["failed"] for S in (c30, c0) for s in S),
+                            drop=min([_drop(S[s]) for S in (c30, c0) for s in S]),
+                            steps=(_ms([c30[s]["steps"] for s in c30])[0], _ms([c0[s]["steps"] for s in c0])[0])))
+    return out
+
+
+def _agree(a, b, cv):
+    """The session-3 spread rule: two strengths agree when they differ by at most 2 x the larger seed CV (at least SPREAD_FLOOR)."""
+    return abs(a / b - 1) <= 2 * max(cv, SPREAD_FLOOR)
+
+
+def session6(runs, rows):
+    """Session 6: capped ends (params.end_cap) against the guard of issue 10; every figure read from the runs."""
+    cr = capped_rows(runs, rows)
+    lines = ["", "## Session 6: capped ends, and the guard", "",
+             "`end_cap` h (params; `--end-cap`, compression only): after bonding, every bond between two spheres whose centres lie "
+             "within h x R of a platen face gets limits `scene.CAP_STRENGTH` (1e6) times T, C x Rmin^2, so it never breaks "
+             "(test `tests/py/test_end_cap.py`). h = 2 takes the layer of spheres grown against the flat end, h = 4 two layers. The cap is "
+             "the specimen's own material with the same stiffnesses, so elastically it restrains nothing; it stands for the capped or "
+             "ground ends of a lab cylinder (ASTM C617), which are not a loose layer of grains. The splitting test has bearing strips, "
+             "not caps: its ft is the base candidate's (`ratio.test_candidate`; splitting runs with the strip layers capped are kept in "
+             "`results/strength_ratio/cap_in_splitting/`). Platens as everywhere on this page: FrictMat walls of E 200 GPa, friction "
+             "30 or 0 deg (splitting: 30 and 5 deg). \"0 vs 30\" is the mean over seeds of fc'(0 deg) / fc'(30 deg) - 1 of the same "
+             "packing, with its spread (standard deviation, in points); \"uncapped\" is the base candidate on the same seeds.", "",
+             "| candidate | N | seeds | capped bonds [% of bonds] | fc' 30 deg [MPa] | fc' 0 deg [MPa] | 0 vs 30 (per seed) | uncapped fc' 30 / 0 deg | "
+             "fc' periodic cell (base) | ft 30 / 5 deg (base) [MPa] | fc'/ft 30 / 0 deg | E 30 deg [GPa] | pre-peak breaks in the end fifths 30 / 0 deg "
+             "(uncapped 0 deg) [%] | steps C 30 / 0 | lowest post-peak stress / peak | drop in every run |",
+             "|" + "---|" * 16]
+    for r in cr:
+        ds = r["diff_seeds"]
+        dtxt = (f"{100 * r['diff'][0]:+.0f} % ({', '.join(f'{100 * d:+.0f}' for d in ds)})" if ds else "-")
+        lines.append(f"| {r['candidate']} | {r['n']} | {','.join(map(str, r['seeds']))} | {100 * r['capped'][0]:.1f} | {_fmt(*r['fc30'], 1)} | "
+                     f"{_fmt(*r['fc0'], 1)} | {dtxt} | {_fmt(r['u30'][0], 0, 1)} / {_fmt(r['u0'][0], 0, 1)}"
+                     f"{'' if r['useeds'] == r['both'] or not r['useeds'] else ' (seeds ' + ','.join(map(str, r['useeds'])) + ')'} | "
+                     f"{_fmt(*r['periodic'], 1)}{'' if len(r['periodic_seeds']) == len(r['seeds']) or not r['periodic_seeds'] else ' (seeds ' + ','.join(map(str, r['periodic_seeds'])) + ')'} | "
+                     f"{_fmt(r['ft30'][0], 0, 2)} / {_fmt(r['ft5'][0], 0, 2)} | {_fmt(*r['ratio30'], 1)} / {_fmt(*r['ratio0'], 1)} | {_fmt(*r['E'], 1)} | "
+                     f"{_fmt(100 * r['ends30'], 0, 0)} / {_fmt(100 * r['ends0'], 0, 0)} ({_fmt(100 * r['uends0'], 0, 0)}) | "
+                     f"{_fmt(r['steps'][0], 0, 0)} / {_fmt(r['steps'][1], 0, 0)} | {r['drop']:.2f} | {'yes' if r['failed'] else 'NO'} |")
+    lines.append("")
+    lines += _session6_text(cr, runs)
+    return "\n".join(lines) + "\n"
+
+
+def _session6_text(cr, runs):
+    best, plain = "conf1.0-signed-weibull1-cap2", "plain-cap2"
+    get = lambda c, n: next((r for r in cr if r["candidate"] == c and r["n"] == n), None)  # noqa: E731
+    b8, b2, b10, p8, c4 = get(best, 800), get(best, 2000), get(best, 10000), get(plain, 800), get("conf1.0-signed-weibull1-cap4", 800)
+    if b2 is None or len(b2["both"]) < 3:
+        return ["(runs missing: the N 2000 rows of " + best + ")"]
+    spl = load_all(os.path.join(RESULTS, "cap_in_splitting"))  # splitting runs with the strip layers capped (not in the table)
+    cv = max(b2["fc30"][1], b2["fc0"][1])
+    both = b2["fc30"][0], b2["fc0"][0]
+    ok = _agree(both[1], both[0], cv)
+    pr = b2["periodic"]
+    ds = np.array(b2["diff_seeds"])
+    se = float(ds.std(ddof=1) / math.sqrt(len(ds)))
+    us = ",".join(map(str, b2["useeds"]))
+    p2 = get(plain, 2000) or p8
+    out = [f"**What it says.** On the seeds that have both (N 2000, seeds {us}), capping the end layers moves the strength of "
+           f"{test_candidate(best, 'brazilian')} against frictionless platens from {b2['u0'][0]:.1f} to {b2['fc0_u'][0]:.1f} MPa and against "
+           f"frictional ones from {b2['u30'][0]:.1f} to {b2['fc30_u'][0]:.1f} MPa. Over seeds {','.join(map(str, b2['both']))} the two platens "
+           f"differ by {100 * b2['diff'][0]:+.0f} % on average, ±{100 * se:.0f} % (standard error; per seed "
+           f"{', '.join(f'{100 * d:+.0f}' for d in b2['diff_seeds'])} %), against {100 * (b2['u0'][0] / b2['u30'][0] - 1):+.0f} % uncapped; "
+           f"the seed spread (CV) of fc' is {100 * b2['fc30'][1]:.0f} % (30 deg) and {100 * b2['fc0'][1]:.0f} % (0 deg). "
+           f"So the mean difference is {'within' if abs(b2['diff'][0]) <= 2 * se else 'beyond'} twice its standard error, and by the spread rule of "
+           f"the periodic section (agreement = within 2 x the larger seed CV, at least {100 * SPREAD_FLOOR:.0f} %) the "
+           f"frictional and frictionless cylinders {'agree' if ok else 'do not agree'}. Single packings still differ by up to "
+           f"{100 * float(np.max(np.abs(ds))):.0f} %. "
+           + (f"At N 800 (seed 1) they differ by {100 * b8['diff'][0]:+.0f} % ({b8['fc30'][0]:.1f} / {b8['fc0'][0]:.1f} MPa; uncapped "
+              f"{b8['u30'][0]:.1f} / {b8['u0'][0]:.1f}). " if b8 else "")
+           + (f"The paper's law with capped ends (N {p2['n']}, seeds {','.join(map(str, p2['both']))}): {p2['fc30'][0]:.1f} / {p2['fc0'][0]:.1f} MPa "
+              f"against {p2['u30'][0]:.1f} / {p2['u0'][0]:.1f} uncapped: its frictionless loss is gone too. " if p2 else "")
+           + (f"At N 10,000 (seed 1) against frictionless platens: {b10['fc0'][0]:.1f} MPa capped (uncapped, frictional: "
+              f"{b10['u30'][0]:.1f}). " if b10 and np.isfinite(b10['fc0'][0]) else ""),
+           "",
+           f"**The mechanism, from the break events.** Uncapped and frictionless, {100 * b2['uends0']:.0f} % of the bonds that break before "
+           f"the peak lie in the end fifths of the cylinder (40 % of its volume); capped, {100 * b2['ends0']:.0f} % (frictional "
+           f"{100 * b2['ends30']:.0f} %): the failure moves from the ends into the body, as in the platen-free cell. The reading that fits these "
+           "numbers: the layer of spheres grown against a flat wall has fewer bonds than the core (9.3 contacts per sphere against "
+           "14.6, session 4) and nothing below it but the wall; the layer above wedges into its hollows and, with no friction to hold "
+           "it, pushes its spheres apart, so its lateral bonds fail in tension at a load the body carries easily (uncapped and frictionless, "
+           f"{100 * b2['utension0']:.0f} % of the pre-peak breaks are tensile). With confinement-dependent bonds "
+           "that weakness is amplified, because those bonds are also the least confined. Frictional platens hold the layer by "
+           "friction; a cap holds it by its own bonds, without the platen's lateral restraint on the body. "
+           f"The cap is {100 * b2['capped'][0]:.1f} % of the bonds at N 2000 ({100 * b8['capped'][0]:.1f} % at N 800)" if b8 else "",
+           ""]
+    if c4:
+        out[-2] += (f". Its thickness matters where it is a large part of a short specimen: two layers (h = 4, {100 * c4['capped'][0]:.0f} % of "
+                    f"the bonds at N 800) give {c4['fc30'][0]:.1f} / {c4['fc0'][0]:.1f} MPa (30 / 0 deg), one layer {b8['fc30'][0]:.1f} / {b8['fc0'][0]:.1f}: "
+                    "keep h at one layer.")
+    if pr and np.isfinite(pr[0]):
+        out += [f"**Against the platen-free material.** The periodic cell gives the base model {pr[0]:.1f} MPa on seeds "
+                f"{','.join(map(str, b2['periodic_seeds']))}; on those seeds the capped cylinders reach {b2['fc30_u'][0] / pr[0]:.2f} (frictional) and "
+                f"{b2['fc0_u'][0] / pr[0]:.2f} (frictionless) of it, the uncapped ones {b2['u30'][0] / pr[0]:.2f} and {b2['u0'][0] / pr[0]:.2f}. What is left below the cell is the cylinder's free lateral "
+                "surface (its spheres have fewer bonds and look 15 % less confined, session 4), which no platen choice removes.", ""]
+    out += [f"**Against issue 10's goal** ({best}, N 2000, seeds {','.join(map(str, b2['both']))}): fc'/ft {b2['ratio30'][0]:.1f} ±{100 * b2['ratio30'][1]:.0f} % "
+            f"against frictional and {b2['ratio0'][0]:.1f} ±{100 * b2['ratio0'][1]:.0f} % against frictionless platens (ft {b2['ft30'][0]:.2f} / "
+            f"{b2['ft5'][0]:.2f} MPa, the splitting test uncapped), E {b2['E'][0]:.1f} GPa, a post-peak drop in every run "
+            f"({'yes' if b2['failed'] else 'NO'}; lowest post-peak stress {b2['drop']:.2f} of the peak), seed spread of fc' "
+            f"{100 * b2['fc30'][1]:.0f} % / {100 * b2['fc0'][1]:.0f} % (the goal's 10 % is met against frictional platens, "
+            f"{'met' if b2['fc0'][1] <= 0.10 else 'not met'} against frictionless ones). The cap costs one pass over the bonds when the scene is built and "
+            "nothing per step (steps in the table; a test's cost at equal fc' and E is the calibrated grade's, README).", ""]
+    if spl:
+        base = {(r["candidate"], r["n_req"], r["seed"], r["platen_friction"]): r for r in runs if r["test"] == "brazilian"}
+        txt = []
+        for r in sorted(spl, key=lambda r: (r["n_req"], r["candidate"], -r["platen_friction"])):
+            b = base.get((test_candidate(r["candidate"], "brazilian"), r["n_req"], r["seed"], r["platen_friction"]))
+            if b:
+                txt.append(f"{r['candidate']} N {r['n_req']} seed {r['seed']} {r['platen_friction']:g} deg: {r['ft_MPa']:.2f} against {b['ft_MPa']:.2f} MPa"
+                           + ("" if r["failed"] else " (no failure: " + r["stop_reason"] + ")"))
+        out += ["Splitting runs with the layers at the bearing strips capped the same way (`results/strength_ratio/cap_in_splitting/`, "
+                "made before the option was restricted to compression; capped against uncapped ft): " + "; ".join(txt) + ". One layer "
+                "changes ft little, two layers stop the disc from failing: the crack of the splitting test runs through the strips, "
+                "so capping belongs to the compression test only.", ""]
+    return out

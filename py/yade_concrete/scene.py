@@ -63,6 +63,9 @@ def concrete_functors(p):
     return ig2, ip2, law, conf
 
 
+CAP_STRENGTH = 1e6  # Params.end_cap: a capped bond's limits x this (finite: no inf in the law's arithmetic)
+
+
 class LabTest:
     def __init__(self, p, out=None, verbose=True):
         from yade import O, utils
@@ -152,6 +155,7 @@ class LabTest:
                     ph.unp = I.geom.penetrationDepth
                     ph.normalAdhesion = p.tensile_strength * rmin * rmin
                     ph.shearAdhesion = p.cohesion * rmin * rmin
+        self.capped = self._cap_ends(p.end_cap * p.radius) if p.end_cap > 0 else 0
         self.pairs = self.bonded_pairs()
         n = len(self.ids)
         self.index = {int(b): k for k, b in enumerate(self.ids)}
@@ -207,6 +211,30 @@ class LabTest:
                                                    label="vtk")]
 
     # ---- bonds ------------------------------------------------------------------------------------------------
+    def _cap_ends(self, h):
+        """Capped ends (Params.end_cap): the bonds between two spheres whose centres lie within h of a platen face
+        get limits CAP_STRENGTH times their own, i.e. they never break. The cap is the specimen's own material, so
+        elastically it restrains nothing (unlike a rough rigid platen); it keeps the loose layer of spheres grown
+        against the flat end from failing first (docs/strength_ratio.md, session 6). Returns the number of capped
+        bonds."""
+        from yade import O
+        import yade.wrapper as w
+
+        lo, hi = (O.bodies[b].state.pos[self.axis] for b in self.platens)
+        cap = set()
+        for b in self.ids:
+            c = O.bodies[int(b)].state.pos[self.axis]
+            if c - lo < h or hi - c < h:
+                cap.add(int(b))
+        k = 0
+        for I in O.interactions:
+            ph = I.phys
+            if I.isReal and I.id1 in cap and I.id2 in cap and isinstance(ph, w.ConcretePhys) and ph.bonded:
+                ph.tensileLimit *= CAP_STRENGTH
+                ph.cohesionLimit *= CAP_STRENGTH
+                k += 1
+        return k
+
     def bonded_pairs(self):
         """(k, 2) int array of the sphere pairs holding an intact bond now."""
         from yade import O
@@ -391,6 +419,8 @@ class LabTest:
         if getattr(self, "clump_ids", None) is not None:  # particles = clumps (a checkpoint of an older run has no clump_ids)
             s.update(clump=p.clump, clump_overlap=p.clump_overlap, n_clumps=int(len(self.clump_ids)),
                      spheres_per_particle=len(self.ids) / len(self.clump_ids), bonds_per_particle=2.0 * len(self.pairs) / len(self.clump_ids))
+        if p.end_cap > 0:
+            s.update(end_cap=p.end_cap, bonds_capped=int(getattr(self, "capped", 0)))
         bt, bs = self.broken_by_mode()
         s.update(bonds_broken=bt + bs, bonds_broken_tension=bt, bonds_broken_shear=bs)
         s["E_voigt_GPa"] = measure.voigt_modulus(self.bond_kn, self.bond_l2, self.volume, p.poisson) / 1e9

@@ -419,7 +419,7 @@ PLAN = [
     # session 6: capped ends (params.end_cap), the guard of issue 10 (frictional against frictionless platens)
     (["plain-cap2", "conf1.0-signed-weibull1-cap2", "conf1.0-signed-weibull1-cap4"], 800, [1], [30.0, 0.0]),
     (["plain-cap2", "conf1.0-signed-weibull1-cap2"], 2000, [1, 2, 3], [30.0, 0.0]),
-    (["conf1.0-signed-weibull1-cap2"], 10000, [1], [0.0]),
+    (["conf1.0-signed-weibull1-cap2"], 10000, [1], [0.0, 30.0]),
     (["conf1.0-signed-weibull1-cap2"], 2000, [4, 5, 6], [30.0, 0.0]),
 ]
 
@@ -1385,8 +1385,9 @@ def _session6_text(cr, runs):
               f"{b8['u30'][0]:.1f} / {b8['u0'][0]:.1f}). " if b8 else "")
            + (f"The paper's law with capped ends (N {p2['n']}, seeds {','.join(map(str, p2['both']))}): {p2['fc30'][0]:.1f} / {p2['fc0'][0]:.1f} MPa "
               f"against {p2['u30'][0]:.1f} / {p2['u0'][0]:.1f} uncapped: its frictionless loss is gone too. " if p2 else "")
-           + (f"At N 10,000 (seed 1) against frictionless platens: {b10['fc0'][0]:.1f} MPa capped (uncapped, frictional: "
-              f"{b10['u30'][0]:.1f}). " if b10 and np.isfinite(b10['fc0'][0]) else ""),
+           + (f"At N 10,000 (seed 1): {b10['fc30'][0]:.1f} / {b10['fc0'][0]:.1f} MPa capped ({100 * b10['diff'][0]:+.0f} %), fc'/ft "
+              f"{b10['ratio30'][0]:.1f} / {b10['ratio0'][0]:.1f}; uncapped, frictional: {b10['u30'][0]:.1f}. "
+              if b10 and np.isfinite(b10['fc0'][0]) and np.isfinite(b10['fc30'][0]) else ""),
            "",
            f"**The mechanism, from the break events.** Uncapped and frictionless, {100 * b2['uends0']:.0f} % of the bonds that break before "
            f"the peak lie in the end fifths of the cylinder (40 % of its volume); capped, {100 * b2['ends0']:.0f} % (frictional "

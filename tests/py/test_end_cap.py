@@ -79,3 +79,19 @@ def test_brazilian_of_a_capped_grade_leaves_the_cap_out(tmp_path):
     b = P.resolve(test="brazilian", n=N, calibration=str(tmp_path))
     assert c.end_cap == 2.0 and b.end_cap == 0.0
     assert c.confinement_factor == b.confinement_factor == 0.97
+
+
+def test_study_takes_the_base_candidates_splitting_run():
+    # ratio.test_candidate: a capped candidate's splitting run is its base's; aggregate() pairs them by N and platen
+    from yade_concrete import ratio
+
+    assert ratio.test_candidate("conf1.0-signed-weibull1-cap2", "brazilian") == "conf1.0-signed-weibull1"
+    assert ratio.test_candidate("plain-cap2", "brazilian") == "plain"
+    assert ratio.test_candidate("plain-cap2", "compression") == "plain-cap2"
+    assert ratio.test_candidate("weibull1", "brazilian") == "weibull1"
+    runs = [dict(candidate="plain-cap2", test="compression", n_req=800, platen_friction=30.0, seed=1),
+            dict(candidate="plain", test="brazilian", n_req=800, platen_friction=30.0, seed=1),
+            dict(candidate="plain", test="compression", n_req=800, platen_friction=30.0, seed=1)]
+    rows = ratio.aggregate(runs)
+    assert rows[("plain-cap2", 800, 30.0)]["brazilian"] == [runs[1]]
+    assert rows[("plain-cap2", 800, 30.0)]["compression"] == [runs[0]]

@@ -303,7 +303,7 @@ def aggregate(runs):
             pf = match[0]
         rows.setdefault((r["candidate"], r["n_req"], pf), {"compression": [], "brazilian": []})[r["test"]].append(r)
     for (cand, n, pf), d in rows.items():  # capped ends: the splitting runs are the base candidate's (test_candidate)
-        base = test_candidate(cand, "brazilian") if cand in CANDIDATES else cand
+        base = test_candidate(cand, "brazilian")
         if base != cand and not d["brazilian"]:
             d["brazilian"] = rows.get((base, n, pf), {}).get("brazilian", [])
     return rows
@@ -1029,6 +1029,11 @@ def periodic_rows(runs, rows):
 SPREAD_FLOOR = 0.03  # the smallest spread (CV) two strengths are compared with (a single seed has no CV of its own)
 
 
+def within(x, y):
+    """x and y (mean, CV) agree within the spread: |x/y - 1| <= 2 x the larger CV (at least SPREAD_FLOOR, one seed's noise)."""
+    return abs(x[0] / y[0] - 1) <= 2 * max(x[1], y[1], SPREAD_FLOOR)
+
+
 def _position(r):
     """Where fc' periodic lies between the cylinder's frictionless (0) and frictional (1) fc'."""
     a, b = r["cyl0"], r["cyl30"]
@@ -1104,10 +1109,6 @@ def periodic_section(runs, rows, results=RESULTS, best="conf1.0-signed-weibull1"
     cb = json.load(open(cpath)) if os.path.isfile(cpath) else None
     get = lambda c, n=2000, test="compression_periodic": next((r for r in prow if r["candidate"] == c and r["n"] == n and r["test"] == test), None)  # noqa: E731
     pl, bs = get("plain"), get(best)
-
-    def within(x, y):
-        """x and y (mean, CV) agree within the spread: |x/y - 1| <= 2 x the larger CV (at least 3 %, one seed's noise)."""
-        return abs(x[0] / y[0] - 1) <= 2 * max(x[1], y[1], SPREAD_FLOOR)
 
     def says(r):
         if r is None:
@@ -1309,7 +1310,7 @@ def capped_rows(runs, rows, cands=CAPPED):
                             useeds=sorted(set(u30) & set(u0) & set(both)),
                             fc30_u=fc(c30, sorted(set(u30) & set(u0) & set(both))), fc0_u=fc(c0, sorted(set(u30) & set(u0) & set(both))),
                             ft30=_ms([b30[s]["ft_MPa"] for s in seeds if s in b30]), ft5=_ms([b5[s]["ft_MPa"] for s in seeds if s in b5]),
-                            ratio30=ratio(c30, b30), ratio0=ratio(c0, b5), E=_ms([S[s]["E_GPa"] for S in (c30,) for s in S]),
+                            ratio30=ratio(c30, b30), ratio0=ratio(c0, b5), E=_ms([c30[s]["E_GPa"] for s in c30]),
                             ends30=pre(c30), ends0=pre(c0), uends0=pre({s: u0[s] for s in seeds if s in u0}),
                             utension0=float(np.mean([u0[s]["events"]["pre_peak"]["frac_tension"] for s in seeds if s in u0
                                                      and u0[s]["events"].get("pre_peak", {}).get("n")])) if set(u0) & set(seeds) else math.nan,
@@ -1317,11 +1318,6 @@ def capped_rows(runs, rows, cands=CAPPED):
                             drop=min([_drop(S[s]) for S in (c30, c0) for s in S]),
                             steps=(_ms([c30[s]["steps"] for s in c30])[0], _ms([c0[s]["steps"] for s in c0])[0])))
     return out
-
-
-def _agree(a, b, cv):
-    """The session-3 spread rule: two strengths agree when they differ by at most 2 x the larger seed CV (at least SPREAD_FLOOR)."""
-    return abs(a / b - 1) <= 2 * max(cv, SPREAD_FLOOR)
 
 
 def session6(runs, rows):
@@ -1363,9 +1359,7 @@ def _session6_text(cr, runs):
     if b2 is None or len(b2["both"]) < 3:
         return ["(runs missing: the N 2000 rows of " + best + ")"]
     spl = load_all(os.path.join(RESULTS, "cap_in_splitting"))  # splitting runs with the strip layers capped (not in the table)
-    cv = max(b2["fc30"][1], b2["fc0"][1])
-    both = b2["fc30"][0], b2["fc0"][0]
-    ok = _agree(both[1], both[0], cv)
+    ok = within(b2["fc0"], b2["fc30"])
     pr = b2["periodic"]
     ds = np.array(b2["diff_seeds"])
     se = float(ds.std(ddof=1) / math.sqrt(len(ds)))
@@ -1398,9 +1392,10 @@ def _session6_text(cr, runs):
            f"{100 * b2['utension0']:.0f} % of the pre-peak breaks are tensile). With confinement-dependent bonds "
            "that weakness is amplified, because those bonds are also the least confined. Frictional platens hold the layer by "
            "friction; a cap holds it by its own bonds, without the platen's lateral restraint on the body. "
-           f"The cap is {100 * b2['capped'][0]:.1f} % of the bonds at N 2000 ({100 * b8['capped'][0]:.1f} % at N 800)" if b8 else "",
+           f"The cap is {100 * b2['capped'][0]:.1f} % of the bonds at N 2000"
+           + (f" ({100 * b8['capped'][0]:.1f} % at N 800)" if b8 else ""),
            ""]
-    if c4:
+    if c4 and b8:
         out[-2] += (f". Its thickness matters where it is a large part of a short specimen: two layers (h = 4, {100 * c4['capped'][0]:.0f} % of "
                     f"the bonds at N 800) give {c4['fc30'][0]:.1f} / {c4['fc0'][0]:.1f} MPa (30 / 0 deg), one layer {b8['fc30'][0]:.1f} / {b8['fc0'][0]:.1f}: "
                     "keep h at one layer.")

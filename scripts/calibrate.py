@@ -32,6 +32,9 @@ def main():
     ap.add_argument("--validate", default=None, metavar="SEEDS",
                     help="run the calibrated sets of --grades (read from --out or calibration/) on these other seeds, e.g. 4,5,6: "
                          "writes 'validation' into each <grade>.json and validation.md; solves nothing")
+    ap.add_argument("--platen-friction", type=float, default=None, metavar="DEG",
+                    help="with --validate: compression platens of this friction (e.g. 0, frictionless; default 30 as calibrated): "
+                         "writes 'validation_platen_friction_DEG' (and its .md) instead of 'validation'")
     ap.add_argument("--E-target-GPa", type=float, default=None, help="override ACI 318's 4700 sqrt(fc') MPa (all grades)")
     ap.add_argument("--out", default=None, help="folder of the <grade>.json results (default calibration/, where --grade loads them)")
     a = ap.parse_args()
@@ -55,7 +58,10 @@ def main():
                     bracket=tuple(float(x) for x in a.bracket.split(",")) if a.bracket else None,
                     cohesion_over_tensile=a.cohesion_over_tensile, young0=a.young0, tensile0=a.tensile0, refine=a.refine, tol_pct=a.tol_pct,
                     refine_bracket=tuple(float(x) for x in a.refine_bracket.split(",")) if a.refine_bracket else None,
-                    shape_seeds=tuple(int(s) for s in a.shape_seeds.split(",")) if a.shape_seeds else None)
+                    shape_seeds=tuple(int(s) for s in a.shape_seeds.split(",")) if a.shape_seeds else None,
+                    platen_friction=a.platen_friction)
+    if a.platen_friction is not None and not a.validate:
+        sys.exit("calibrate.py: error: --platen-friction checks a calibrated set: it goes with --validate (the calibration uses 30 deg platens)")
     try:
         P.resolve(test="compression", n=setup.n, **model)  # the model's fields exist and are valid
     except P.ParamError as e:
@@ -69,13 +75,15 @@ def main():
                 sys.exit(f"calibrate.py: error: --validate: no calibration {path} (run the calibration first)")
             with open(path) as f:
                 r = json.load(f)
-            r["validation"] = C.validate(r, seeds, setup)
+            key = C.validation_key(a.platen_friction)
+            r[key] = C.validate(r, seeds, setup)
             C.write_grade(r, path)
             results.append(r)
-            v = r["validation"]
-            print(f"{g} on seeds {a.validate}: fc' {v['achieved']['fc']:.2f} ({v['error_pct']['fc']:+.1f} %), ft {v['achieved']['ft']:.3f} "
+            v = r[key]
+            print(f"{g} on seeds {a.validate}{'' if a.platen_friction is None else f', platens {a.platen_friction:g} deg'}: fc' {v['achieved']['fc']:.2f} ({v['error_pct']['fc']:+.1f} %), ft {v['achieved']['ft']:.3f} "
                   f"({v['error_pct']['ft']:+.1f} %), E {v['achieved']['E']:.1f} GPa ({v['error_pct']['E']:+.1f} %)", flush=True)
-        output.write_atomic(os.path.join(a.out or C.CAL_DIR, "validation.md"), C.validation_md(results, " ".join(sys.argv)))
+        key = C.validation_key(a.platen_friction)
+        output.write_atomic(os.path.join(a.out or C.CAL_DIR, f"{key}.md"), C.validation_md(results, " ".join(sys.argv), key))
         return
     for g in a.grades.split(","):
         r = C.calibrate(g, setup, a.E_target_GPa)

@@ -4,7 +4,8 @@
         /usr/bin/python3 scripts/profile_step.py
     callgrind_annotate --inclusive=yes cg.out | head -60
 
-The C25 compression scene at 2,000 spheres (the main job's law and engines), 230 steps after bonding.
+The C25 compression scene at 2,000 spheres (`--n N`: others; the main job's law and engines), 230 steps after
+bonding; the instruction count of those steps against N is docs/profile.md's session-7 table.
 `--direct`: without the scene's ConcreteForceFlush, so that the law adds every contact force to O.forces itself.
 
 `--timing [--n N] [--strain-rate R] [--steps K]` instead: YADE's own engine timers (O.timingEnabled, wall clock)
@@ -51,4 +52,4 @@ else:
     O.run(200, True)   # past the start
     O.engines[-1].dead = True  # the sampler (Python) out of the profile
     O.run(30, True)
-    print("done", O.iter)
+    print(f"done: step {O.iter}, {len(t.ids)} spheres, {O.interactions.countReal()} real interactions")

@@ -80,6 +80,7 @@ class Setup:
     tol_pct: float = 2.0  # the goal on |error| of fc' and ft
     ledger: dict = None  # run key -> its simulation wall time, of every run a calibration used (calibrate() sets it)
     refine_bracket: tuple = None  # (lo, hi) of the shape in the refinement rounds (None: bracket)
+    platen_friction: float = None  # compression platens [deg] (None: Params' default, 30, and not in the run keys); splitting unchanged
 
     def fields(self, test, seed, young, tensile, shape_value=None):
         # the loading of the balanced preset, pinned in the fields (and so in the run keys of calibration/runs/)
@@ -88,6 +89,8 @@ class Setup:
                  cohesion=self.cohesion_over_tensile * tensile, **loading, **P.for_test(self.model, test))
         if self.shape:
             f[self.shape] = shape_value
+        if self.platen_friction is not None and test == "compression":
+            f["platen_friction"] = self.platen_friction
         return f
 
 
@@ -215,14 +218,39 @@ def calibrate(grade, setup, E_target=None):
     }
 
 
-def validate(result, seeds, setup=None):
-    """The calibrated set of `result` (a <grade>.json) run on other packing seeds than it was solved on: an
-    out-of-sample check of the match. Returns {"seeds", "per_seed", "achieved", "error_pct", "seed_spread_pct"}."""
+def validation_key(platen_friction=None):
+    """Where a <grade>.json keeps a validation: "validation", or against other compression platens
+    "validation_platen_friction_<deg>" (e.g. frictionless: validation_platen_friction_0)."""
+    return "validation" if platen_friction is None else f"validation_platen_friction_{platen_friction:g}"
+
+
+def _grade_setup(result, setup=None):
+    # the grade's whole model (its shape value included) held fixed; runs_dir, platens and the rest from setup
     mat = result["material"]
-    # the grade's whole model (its shape value included) held fixed; runs_dir and the rest from setup
-    setup = dataclasses.replace(setup or Setup(), model=dict(result["model"]), shape=None, bracket=None, n=result["resolution"]["n"],
-                                cohesion_over_tensile=mat["cohesion"] / mat["tensile_strength"])
-    fin = measure(setup, mat["young"], mat["tensile_strength"], None, tuple(seeds))
+    return dataclasses.replace(setup or Setup(), model=dict(result["model"]), shape=None, bracket=None, n=result["resolution"]["n"],
+                               cohesion_over_tensile=mat["cohesion"] / mat["tensile_strength"])
+
+
+def kept_run(result, test, seed, platen_friction=None, runs_dir=None):
+    """The kept run (calibration/runs/) of a grade's set: one test, one seed, compression platens platen_friction
+    (None: as calibrated). Runs nothing; a run not kept is a LookupError that names the command that makes it."""
+    setup = _grade_setup(result, Setup(platen_friction=platen_friction, **({"runs_dir": runs_dir} if runs_dir else {})))
+    mat = result["material"]
+    path = os.path.join(setup.runs_dir, run_key(setup.fields(test, seed, mat["young"], mat["tensile_strength"])) + ".json")
+    if not os.path.isfile(path):
+        pf = "" if platen_friction is None else f" --platen-friction {platen_friction:g}"
+        raise LookupError(f"no kept {test} run of {result['grade']} seed {seed}{pf}: "
+                          f"/usr/bin/python3 scripts/calibrate.py --grades {result['grade']} --validate {seed}{pf}")
+    with open(path) as f:
+        return json.load(f)["result"]
+
+
+def validate(result, seeds, setup=None):
+    """The calibrated set of `result` (a <grade>.json) run on other packing seeds than it was solved on (an
+    out-of-sample check of the match), or with setup.platen_friction on other compression platens.
+    Returns {"seeds", "per_seed", "achieved", "error_pct", "seed_spread_pct"}."""
+    mat = result["material"]
+    fin = measure(_grade_setup(result, setup), mat["young"], mat["tensile_strength"], None, tuple(seeds))
     tg = result["target"]
     return {"seeds": list(seeds), "per_seed": {k: fin[k] for k in ("fc", "ft", "E")},
             "achieved": {k: fin[k + "_mean"] for k in ("fc", "ft", "E")} | {"fc_over_ft": fin["ratio_mean"]},
@@ -234,15 +262,17 @@ def _spread(x):
     return "-" if x is None else f"{x:.1f}"  # one seed: no spread
 
 
-def validation_md(results, command):
-    """Calibration seeds against other seeds: the table of calibration/README.md's validation."""
+def validation_md(results, command, key="validation"):
+    """Calibration seeds against other seeds (or other platens, key = validation_key(pf)): the table of
+    calibration/README.md's validation."""
     lines = [f"`{command}`", "",
              "| grade | seeds | fc' target | fc' | err % | spread % | ft target | ft | err % | spread % | E | err % |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         t = r["target"]
+        name_v = "validation" if key == "validation" else key.replace("validation_platen_friction_", "platens ") + " deg"
         for name, d in (("calibration", {"seeds": r["resolution"]["seeds"], **{k: r[k] for k in ("achieved", "error_pct", "seed_spread_pct")}}),
-                        ("validation", r.get("validation"))):
+                        (name_v, r.get(key))):
             if not d:
                 continue
             a, e, s = d["achieved"], d["error_pct"], d["seed_spread_pct"]

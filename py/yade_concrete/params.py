@@ -270,9 +270,9 @@ def resolve(**kw):
         mat.update(cal["material"])
         p.calibrated = True
         if p.law == "concrete":
-            defaults = {f.name: f.default for f in dataclasses.fields(Params)}
+            # an option given explicitly wins, also at its default value: --end-cap 0 runs a capped grade uncapped
             for k, v in for_test(cal["model"], p.test).items():
-                if k not in base or base[k] == defaults.get(k):
+                if k not in base:
                     setattr(p, k, v)
         if cal["n"] and p.n is None and p.diameter is None and "n" not in base:
             p.n = int(cal["n"])

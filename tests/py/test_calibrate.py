@@ -70,10 +70,15 @@ def test_the_grades_load_their_calibration_and_provisional_pins_the_paper_law(gr
         cal = json.load(f)
     assert cal["target"]["fc_MPa"] == P.LAB[grade]["fc_MPa"] and cal["target"]["ft_MPa"] == P.LAB[grade]["ft_MPa"]
     assert cal["target"]["E_GPa"] == pytest.approx(4.7 * math.sqrt(P.LAB[grade]["fc_MPa"]), rel=1e-12)
-    p = P.resolve(test="brazilian", grade=grade)
-    assert p.calibrated and p.n == cal["resolution"]["n"]
-    assert (p.young, p.tensile_strength, p.cohesion) == tuple(cal["material"][k] for k in ("young", "tensile_strength", "cohesion"))
-    assert {k: getattr(p, k) for k in cal["model"]} == cal["model"]
+    for test in ("compression", "brazilian"):
+        p = P.resolve(test=test, grade=grade)
+        assert p.calibrated and p.n == cal["resolution"]["n"]
+        assert (p.young, p.tensile_strength, p.cohesion) == tuple(cal["material"][k] for k in ("young", "tensile_strength", "cohesion"))
+        # the compression test takes the whole model; the splitting test all but the compression-only options
+        # (end caps: its specimen has bearing strips, no cut ends), which stay at their defaults there
+        given = {k: v for k, v in cal["model"].items() if test == "compression" or k not in P.COMPRESSION_ONLY}
+        assert {k: getattr(p, k) for k in given} == given
+        assert all(getattr(p, k) == getattr(P.Params(), k) for k in set(cal["model"]) - set(given))
     q = P.resolve(test="brazilian", grade=grade, calibration="provisional")
     assert not q.calibrated and P.law_options_on(q) == {}
     assert (q.young, q.tensile_strength) == (P.PROVISIONAL[grade]["young"], P.PROVISIONAL[grade]["tensile_strength"])
@@ -123,3 +128,30 @@ def test_calibrate_recovers_an_exactly_scaling_model(monkeypatch, tmp_path):
     assert abs(r["error_pct"]["fc"]) < 1.0 and abs(r["error_pct"]["ft"]) < 1.0 and r["error_pct"]["E"] == pytest.approx(0, abs=1e-9)
     assert r["runs"] == len(set(calls)) and r["runs_wall_s"] == 2.0 * len(set(calls))
     assert len(r["rounds"]) == 1  # within the goal after one round: no refinement
+
+
+def test_validation_against_other_platens_changes_only_the_compression_runs():
+    """--validate S --platen-friction 0: the compression runs get frictionless platens; the splitting runs keep the
+    calibration's fields (so their runs are found again in calibration/runs/), and without the option the fields hold
+    no platen_friction at all (the run keys of every earlier calibration stay valid)."""
+    base, frictionless = C.Setup(model={"end_cap": 2.0}), C.Setup(model={"end_cap": 2.0}, platen_friction=0.0)
+    c, c0 = (s.fields("compression", 1, 27e9, 3.8e6) for s in (base, frictionless))
+    b, b0 = (s.fields("brazilian", 1, 27e9, 3.8e6) for s in (base, frictionless))
+    assert "platen_friction" not in c and c0 == dict(c, platen_friction=0.0)
+    assert b0 == b and C.run_key(b0) == C.run_key(b) and "end_cap" not in b
+    assert C.validation_key() == "validation" and C.validation_key(0.0) == "validation_platen_friction_0"
+
+
+def test_kept_run_finds_the_calibrations_runs_and_names_the_command_for_a_missing_one():
+    """calibrate.kept_run keys a grade's runs as the calibration did: on its own seeds it reads back the per-seed fc'
+    and ft of calibration/C25.json; a seed that was never run is a LookupError naming the command that runs it."""
+    import json
+    import os
+
+    with open(os.path.join(C.CAL_DIR, "C25.json")) as f:
+        r = json.load(f)
+    for i, s in enumerate(r["resolution"]["seeds"]):
+        assert C.kept_run(r, "compression", s)["fc_MPa"] == r["per_seed"]["fc"][i]
+        assert C.kept_run(r, "brazilian", s)["ft_MPa"] == r["per_seed"]["ft"][i]
+    with pytest.raises(LookupError, match=r"seed 999 --platen-friction 0: .*calibrate.py --grades C25 --validate 999 --platen-friction 0"):
+        C.kept_run(r, "compression", 999, platen_friction=0.0)

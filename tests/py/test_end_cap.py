@@ -53,8 +53,19 @@ def test_end_cap_bonds_are_the_end_layers_and_never_break():
     assert all(c in left for c in capped)  # no capped bond broke
 
 
-def test_end_cap_off_by_default():
-    assert P.resolve(test="compression", n=N).end_cap == 0.0
+def test_end_cap_off_by_default_and_on_in_the_grades():
+    # the option is off unless asked for; the calibrated grades ask for it (their model holds end_cap), the paper's law not
+    import json
+    import os
+
+    from yade_concrete import calibrate as C
+
+    assert P.Params().end_cap == 0.0
+    assert P.resolve(test="compression", n=N, calibration=P.PROVISIONAL_NAME).end_cap == 0.0
+    for g in P.GRADES:
+        with open(os.path.join(C.CAL_DIR, f"{g}.json")) as f:
+            cap = json.load(f)["model"].get("end_cap", 0.0)
+        assert P.resolve(test="compression", grade=g, n=N).end_cap == cap
 
 
 @pytest.mark.parametrize("argv, word", [(["--end-cap", "-2"], "end_cap"), (["--end-cap", "2", "--mpi", "2"], "mpi")])
@@ -79,6 +90,15 @@ def test_brazilian_of_a_capped_grade_leaves_the_cap_out(tmp_path):
     b = P.resolve(test="brazilian", n=N, calibration=str(tmp_path))
     assert c.end_cap == 2.0 and b.end_cap == 0.0
     assert c.confinement_factor == b.confinement_factor == 0.97
+    # an explicit option wins over the grade's model, also at its default: --end-cap 0 is the uncapped cylinder
+    u = P.resolve(test="compression", n=N, calibration=str(tmp_path), end_cap=0.0)
+    assert u.end_cap == 0.0 and u.confinement_factor == 0.97
+    from yade_concrete import cli
+
+    a = vars(cli.parser("compression").parse_args(["--calibration", str(tmp_path), "--end-cap", "0", "--n", str(N)]))
+    for k in ("max_steps", "no_plots", "resume", "mpi"):
+        a.pop(k)
+    assert P.resolve(test="compression", **a).end_cap == 0.0
 
 
 def test_study_takes_the_base_candidates_splitting_run():

@@ -421,6 +421,8 @@ PLAN = [
     (["plain-cap2", "conf1.0-signed-weibull1-cap2"], 2000, [1, 2, 3], [30.0, 0.0]),
     (["conf1.0-signed-weibull1-cap2"], 10000, [1], [0.0, 30.0]),
     (["conf1.0-signed-weibull1-cap2"], 2000, [4, 5, 6], [30.0, 0.0]),
+    # session 7: the capped best candidate at N 10,000 on two more seeds (the seed spread at the paper's resolution)
+    (["conf1.0-signed-weibull1-cap2"], 10000, [2, 3], [0.0, 30.0]),
 ]
 
 
@@ -562,6 +564,8 @@ per-step cost):
     txt.append(session3(rows, best))
     txt.append(session4(rows, best, results))
     txt.append(session6(runs, rows))
+    txt.append(session7(runs, rows))
+    txt.append(grade_goal())
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "w") as f:
         f.write("".join(txt))
@@ -1352,6 +1356,132 @@ def session6(runs, rows):
     return "\n".join(lines) + "\n"
 
 
+def session7(runs, rows, cand="conf1.0-signed-weibull1-cap2", n=10000):
+    """Session 7: the capped best candidate at the paper's resolution over the seeds that have both platens; per seed, from
+    the runs: fc' against each platen, their difference, fc'/ft where the seed has its splitting runs, steps and wall time."""
+    r = next((r for r in capped_rows(runs, rows, [cand]) if r["n"] == n), None)
+    if r is None or not r["both"]:
+        return ""
+    base = test_candidate(cand, "brazilian")
+    c30, c0 = _per_seed(runs, cand, n, "compression", 30.0), _per_seed(runs, cand, n, "compression", 0.0)
+    b30, b5 = _per_seed(runs, base, n, "brazilian", PLATENS[30.0]), _per_seed(runs, base, n, "brazilian", PLATENS[0.0])
+    r2 = next((x for x in capped_rows(runs, rows, [cand]) if x["n"] == 2000), None)
+    f = lambda S, s, k, d: f"{S[s][k]:.{d}f}" if s in S else "-"  # noqa: E731
+    lines = ["", f"## Session 7: capped ends at N {n:,}, {len(r['both'])} seeds", "",
+             f"{cand}, the C25 provisional material, platens as in session 6 (E 200 GPa, 30 / 0 deg; splitting 30 / 5 deg, uncapped). "
+             "One run per line and platen, one thread each, with two to four jobs on the 2-core machine (wall times are indicative).", "",
+             "| seed | fc' 30 deg [MPa] | fc' 0 deg [MPa] | 0 vs 30 | ft 30 / 5 deg [MPa] | fc'/ft 30 / 0 deg | E 30 deg [GPa] | steps 30 / 0 | wall 30 / 0 [s] |",
+             "|" + "---|" * 9]
+    for s in r["both"]:
+        rat30 = f"{c30[s]['fc_MPa'] / b30[s]['ft_MPa']:.1f}" if s in b30 else "-"
+        rat0 = f"{c0[s]['fc_MPa'] / b5[s]['ft_MPa']:.1f}" if s in b5 else "-"
+        lines.append(f"| {s} | {c30[s]['fc_MPa']:.1f} | {c0[s]['fc_MPa']:.1f} | {100 * (c0[s]['fc_MPa'] / c30[s]['fc_MPa'] - 1):+.0f} % | "
+                     f"{f(b30, s, 'ft_MPa', 2)} / {f(b5, s, 'ft_MPa', 2)} | {rat30} / {rat0} | {c30[s]['E_GPa']:.1f} | {c30[s]['steps']} / {c0[s]['steps']} | "
+                     f"{c30[s]['wall_s']:.0f} / {c0[s]['wall_s']:.0f} |")
+    fc30, fc0 = _ms([c30[s]["fc_MPa"] for s in r["both"]]), _ms([c0[s]["fc_MPa"] for s in r["both"]])
+    ds = np.array(r["diff_seeds"])
+    se = float(ds.std(ddof=1) / math.sqrt(len(ds))) if len(ds) > 1 else math.nan
+    lines.append(f"| mean (CV) | {_fmt(*fc30, 1)} | {_fmt(*fc0, 1)} | {100 * ds.mean():+.0f} % | {_fmt(*r['ft30'], 2)} / {_fmt(*r['ft5'], 2)} | "
+                 f"{_fmt(*r['ratio30'], 1)} / {_fmt(*r['ratio0'], 1)} | {_fmt(*r['E'], 1)} | | |")
+    if len(r["both"]) < 2:
+        return "\n".join(lines + ["", "(one seed with both platens: no seed spread yet)", ""]) + "\n"
+    ok = within(fc0, fc30)
+    txt = (f"Over seeds {','.join(map(str, r['both']))} the seed spread (CV) of fc' is {100 * fc30[1]:.0f} % against frictional and "
+           f"{100 * fc0[1]:.0f} % against frictionless platens (issue 10's 10 %: {'met' if fc30[1] <= 0.10 else 'not met'} / "
+           f"{'met' if fc0[1] <= 0.10 else 'not met'}). The two platens differ by {100 * ds.mean():+.0f} % on average"
+           + (f", ±{100 * se:.0f} % (standard error)" if np.isfinite(se) else "")
+           + f"; by the study's spread rule (`ratio.within`) they {'agree' if ok else 'do not agree'}. ")
+    if r2:
+        txt += (f"At N 2000 (seeds {','.join(map(str, r2['both']))}) the spreads were {100 * r2['fc30'][1]:.0f} % / {100 * r2['fc0'][1]:.0f} % and the "
+                f"means {r2['fc30'][0]:.1f} / {r2['fc0'][0]:.1f} MPa: the finer packing "
+                + ("narrows" if fc30[1] < r2["fc30"][1] and fc0[1] < r2["fc0"][1] else "widens" if fc30[1] > r2["fc30"][1] and fc0[1] > r2["fc0"][1]
+                   else "does not narrow") + " this model's seed spread (platen by platen). ")
+    txt += ("The splitting runs exist for the seeds with an ft in the table; fc'/ft is over those. Every run ended in a post-peak drop: "
+            f"{'yes' if r['failed'] else 'NO'} (lowest post-peak stress {r['drop']:.2f} of the peak).")
+    lines += ["", txt, ""]
+    return "\n".join(lines) + "\n"
+
+
+def grade_goal(grade="C25", cal_dir=None):
+    """Session 7: issue 10's goal checked on the calibrated grade itself (calibration/<grade>.json, capped ends), from the
+    calibration's kept runs: per seed fc' against frictional (30 deg) and frictionless platens, ft, fc'/ft, E, and whether
+    both tests dropped past the peak. Runs nothing; a seed without its frictionless run is left out of that column."""
+    from . import calibrate as C
+
+    path = os.path.join(cal_dir or C.CAL_DIR, f"{grade}.json")
+    with open(path) as f:
+        r = json.load(f)
+    seeds = list(r["resolution"]["seeds"]) + list(r.get("validation", {}).get("seeds", []))
+    rows = []
+    for s in seeds:
+        c, b = C.kept_run(r, "compression", s), C.kept_run(r, "brazilian", s)
+        try:
+            c0 = C.kept_run(r, "compression", s, platen_friction=0.0)
+        except LookupError:
+            c0 = None
+        rows.append((s, c, c0, b))
+    drop = lambda x: x is not None and x["stop_reason"].startswith("stress fell below")  # noqa: E731
+    both = [x for x in rows if x[2] is not None]
+    m = r["model"]
+    lines = ["", f"## Session 7: issue 10's goal on the calibrated {grade} grade", "",
+             f"`calibration/{grade}.json`: the paper's law with signed confinement (beta {m.get('confinement_factor', 0):.4f}), Weibull scatter "
+             f"(m {m.get('weibull_modulus', 0):g}) and capped ends (h {m.get('end_cap', 0):g}, compression only), young "
+             f"{r['material']['young'] / 1e9:.2f} GPa, T = C = {r['material']['tensile_strength'] / 1e6:.3f} MPa, n {r['resolution']['n']}, the balanced "
+             "preset's loading. Platens: FrictMat walls of E 200 GPa, friction 30 deg (the calibration's) or 0 deg (compression); "
+             "the splitting test's strips at 30 deg. Seeds "
+             f"{','.join(map(str, r['resolution']['seeds']))} are the calibration's, {','.join(map(str, r.get('validation', {}).get('seeds', []))) or '-'} "
+             "its validation (`calibration/README.md`, session 7). Every figure is a kept run of `calibration/runs/` "
+             "(`calibrate.kept_run`); the frictionless ones come from "
+             f"`/usr/bin/python3 scripts/calibrate.py --grades {grade} --validate 1,2,3,4,5,6 --platen-friction 0`.", "",
+             "| seed | fc' 30 deg [MPa] | fc' 0 deg [MPa] | 0 vs 30 | ft [MPa] | fc'/ft 30 / 0 deg | E [GPa] | post-peak drop: compression 30 / 0, splitting |",
+             "|" + "---|" * 8]
+    for s, c, c0, b in rows:
+        r0 = "-" if c0 is None else f"{c0['fc_MPa'] / b['ft_MPa']:.1f}"
+        d0 = "-" if c0 is None else ("yes" if drop(c0) else "NO")
+        lines.append(f"| {s} | {c['fc_MPa']:.2f} | {_num(c0, 'fc_MPa', 2)} | {_pct(c0, c)} | {b['ft_MPa']:.3f} | {c['fc_MPa'] / b['ft_MPa']:.1f} / {r0} | "
+                     f"{c['E_GPa']:.1f} | {'yes' if drop(c) else 'NO'} / {d0}, {'yes' if drop(b) else 'NO'} |")
+    fc30, ft = _ms([x[1]["fc_MPa"] for x in rows]), _ms([x[3]["ft_MPa"] for x in rows])
+    ratio30 = _ms([x[1]["fc_MPa"] / x[3]["ft_MPa"] for x in rows])
+    E = _ms([x[1]["E_GPa"] for x in rows])
+    lines.append(f"| all ({len(rows)}) | {_fmt(*fc30, 2)} | - | - | {_fmt(*ft, 3)} | {_fmt(*ratio30, 1)} / - | {_fmt(*E, 1)} | |")
+    if len(both) >= 2:
+        fcb30, fcb0 = _ms([x[1]["fc_MPa"] for x in both]), _ms([x[2]["fc_MPa"] for x in both])
+        rb30, rb0 = _ms([x[1]["fc_MPa"] / x[3]["ft_MPa"] for x in both]), _ms([x[2]["fc_MPa"] / x[3]["ft_MPa"] for x in both])
+        ftb = _ms([x[3]["ft_MPa"] for x in both])
+        ds = np.array([x[2]["fc_MPa"] / x[1]["fc_MPa"] - 1 for x in both])
+        se = float(ds.std(ddof=1) / math.sqrt(len(ds)))
+        ss = ",".join(str(x[0]) for x in both)
+        lines.append(f"| {ss} | {_fmt(*fcb30, 2)} | {_fmt(*fcb0, 2)} | {100 * ds.mean():+.1f} % | {_fmt(*ftb, 3)} | {_fmt(*rb30, 1)} / {_fmt(*rb0, 1)} | | |")
+        alld = all(drop(x[1]) and drop(x[3]) for x in rows) and all(drop(x[2]) for x in both)
+        first3 = both[:3]
+        cv3 = [_ms([x[k]["fc_MPa"] for x in first3])[1] for k in (1, 2)] + [_ms([x[3]["ft_MPa"] for x in first3])[1]]
+        checks = [("fc'/ft >= 20 (mean, both platens)", min(rb30[0], rb0[0]) >= 20, f"{rb30[0]:.1f} / {rb0[0]:.1f}"),
+                  ("fc'/ft >= 20 on every seed and platen", all(x[1]["fc_MPa"] / x[3]["ft_MPa"] >= 20 for x in rows) and
+                   all(x[2]["fc_MPa"] / x[3]["ft_MPa"] >= 20 for x in both),
+                   f"lowest {min([x[1]['fc_MPa'] / x[3]['ft_MPa'] for x in rows] + [x[2]['fc_MPa'] / x[3]['ft_MPa'] for x in both]):.1f}"),
+                  ("E 20-35 GPa", 20 <= E[0] <= 35, f"{E[0]:.1f}"),
+                  ("a post-peak drop in both tests, every run", alld, "every run" if alld else "not every run"),
+                  (f"seed spread within 10 % (seeds {','.join(str(x[0]) for x in first3)}: fc' 30 / 0 deg, ft)", max(cv3) <= 0.10,
+                   " / ".join(f"{100 * v:.1f} %" for v in cv3)),
+                  (f"seed spread within 10 % (seeds {ss}: fc' 30 / 0 deg, ft)", max(fcb30[1], fcb0[1], ftb[1]) <= 0.10,
+                   f"{100 * fcb30[1]:.1f} / {100 * fcb0[1]:.1f} / {100 * ftb[1]:.1f} %"),
+                  ("frictional and frictionless agree within the spread (ratio.within)", within(fcb0, fcb30),
+                   f"{100 * ds.mean():+.1f} % ± {100 * se:.1f} % (standard error)")]
+        lines += ["", "| issue 10's goal | met | measured |", "|---|---|---|"]
+        lines += [f"| {k} | {'yes' if ok else 'NO'} | {v} |" for k, ok, v in checks]
+        lines += ["", "The cost per test is at most 1.3x the paper's law's at the same fc' and E (README, 'What matches what': "
+                  "the calibrated C25 against the provisional set, seed 1, -j1, session 7).", ""]
+    return "\n".join(lines) + "\n"
+
+
+def _num(run, key, nd):
+    return "-" if run is None else f"{run[key]:.{nd}f}"
+
+
+def _pct(run, ref):
+    return "-" if run is None else f"{100 * (run['fc_MPa'] / ref['fc_MPa'] - 1):+.0f} %"
+
+
 def _session6_text(cr, runs):
     best, plain = "conf1.0-signed-weibull1-cap2", "plain-cap2"
     get = lambda c, n: next((r for r in cr if r["candidate"] == c and r["n"] == n), None)  # noqa: E731
@@ -1379,8 +1509,9 @@ def _session6_text(cr, runs):
               f"{b8['u30'][0]:.1f} / {b8['u0'][0]:.1f}). " if b8 else "")
            + (f"The paper's law with capped ends (N {p2['n']}, seeds {','.join(map(str, p2['both']))}): {p2['fc30'][0]:.1f} / {p2['fc0'][0]:.1f} MPa "
               f"against {p2['u30'][0]:.1f} / {p2['u0'][0]:.1f} uncapped: its frictionless loss is gone too. " if p2 else "")
-           + (f"At N 10,000 (seed 1): {b10['fc30'][0]:.1f} / {b10['fc0'][0]:.1f} MPa capped ({100 * b10['diff'][0]:+.0f} %), fc'/ft "
-              f"{b10['ratio30'][0]:.1f} / {b10['ratio0'][0]:.1f}; uncapped, frictional: {b10['u30'][0]:.1f}. "
+           + (f"At N 10,000 (seeds {','.join(map(str, b10['both']))}; session 7 below): {b10['fc30'][0]:.1f} / {b10['fc0'][0]:.1f} MPa capped "
+              f"({100 * b10['diff'][0]:+.0f} %); uncapped, frictional (seeds {','.join(map(str, sorted(_per_seed(runs, test_candidate(best, 'brazilian'), 10000, 'compression', 30.0))))}): "
+              f"{b10['u30'][0]:.1f}. "
               if b10 and np.isfinite(b10['fc0'][0]) and np.isfinite(b10['fc30'][0]) else ""),
            "",
            f"**The mechanism, from the break events.** Uncapped and frictionless, {100 * b2['uends0']:.0f} % of the bonds that break before "

@@ -63,7 +63,7 @@ def main():
     if a.platen_friction is not None and not a.validate:
         sys.exit("calibrate.py: error: --platen-friction checks a calibrated set: it goes with --validate (the calibration uses 30 deg platens)")
     try:
-        P.resolve(test="compression", n=setup.n, **model)  # the model's fields exist and are valid
+        P.resolve(test="compression", n=setup.n, platen_friction=a.platen_friction, **model)  # the model's fields (and platens) are valid
     except P.ParamError as e:
         sys.exit(f"calibrate.py: error: {e}")
     results = []

@@ -234,7 +234,7 @@ def _grade_setup(result, setup=None):
 def kept_run(result, test, seed, platen_friction=None, runs_dir=None):
     """The kept run (calibration/runs/) of a grade's set: one test, one seed, compression platens platen_friction
     (None: as calibrated). Runs nothing; a run not kept is a LookupError that names the command that makes it."""
-    setup = _grade_setup(result, Setup(platen_friction=platen_friction, **({"runs_dir": runs_dir} if runs_dir else {})))
+    setup = _grade_setup(result, Setup(platen_friction=platen_friction, runs_dir=runs_dir or Setup.runs_dir))
     mat = result["material"]
     path = os.path.join(setup.runs_dir, run_key(setup.fields(test, seed, mat["young"], mat["tensile_strength"])) + ".json")
     if not os.path.isfile(path):

@@ -21,6 +21,13 @@ import math
 
 import numpy as np
 
+STOP_DROP = "stress fell below"  # how a run's stop reason starts when its stress dropped past the peak (a failure, not a limit)
+
+
+def dropped(stop_reason):
+    """Whether a run with this stop reason failed: its stress fell past the peak (not a strain limit, an error or no reason)."""
+    return bool(stop_reason) and stop_reason.startswith(STOP_DROP)
+
 
 def splitting_stress(P, L, D):
     """Brazilian splitting tensile stress [Pa] for a line load P [N] on a cylinder of length L and diameter D [m]."""

@@ -39,7 +39,7 @@ import time
 
 import numpy as np
 
-from . import params as P
+from . import measure, params as P
 from . import scene as S
 
 OMPI_LOOPBACK = dict(OMPI_MCA_btl="self,vader,tcp", OMPI_MCA_btl_tcp_if_include="lo", OMPI_MCA_oob_tcp_if_include="lo",
@@ -309,8 +309,6 @@ class MpiLabTest(S.LabTest):
         f1 = -O.forces.f(self.platens[0])[ax]
         f2 = O.forces.f(self.platens[1])[ax]
         F = 0.5 * (f1 + f2)
-        from . import measure
-
         stress = F / self.area if p.test == "compression" else measure.splitting_stress(F, self.H, self.D)
         z = [sum(q["gauge"][k][0] for q in parts) / max(1, sum(q["gauge"][k][1] for q in parts)) for k in (0, 1)]
         gl = z[1] - z[0]
@@ -330,7 +328,7 @@ class MpiLabTest(S.LabTest):
         if self.law.numericError:
             return f"numeric error: {self.law.numericError}"
         if self.i_peak is not None and stress < p.stop_fraction * self.peak and strain > self.series["strain"][self.i_peak]:
-            return f"stress fell below {p.stop_fraction} of the peak"
+            return f"{measure.STOP_DROP} {p.stop_fraction} of the peak"
         if strain >= p.strain_limit:
             return f"strain limit {p.strain_limit} reached"
         if p.progress and time.time() - self.t_print > 10:

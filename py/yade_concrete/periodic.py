@@ -340,7 +340,7 @@ class PeriodicTest:
         if self.law.numericError:
             self.finish(f"numeric error: {self.law.numericError}")
         elif self.i_peak is not None and st < self.p.stop_fraction * self.peak and ez > self.series["strain"][self.i_peak]:
-            self.finish(f"stress fell below {self.p.stop_fraction} of the peak")
+            self.finish(f"{measure.STOP_DROP} {self.p.stop_fraction} of the peak")
         elif ez >= self.strain_limit:
             self.finish(f"strain limit {self.strain_limit} reached")
 
@@ -383,7 +383,7 @@ def summary(t):
         out["poisson_40"] = float(t.sign * lateral / s["strain"][k]) if s["strain"][k] > 0 else math.nan
     bt, bs = t.broken()
     out.update(steps=int(O.iter - t.iter0), wall_s=getattr(t, "wall_s", time.time() - t.t_wall0), dt=O.dt, strain_rate=t.p.strain_rate,
-               damping=t.p.damping, stop_reason=t.stop_reason, failed=bool(t.stop_reason and t.stop_reason.startswith("stress fell")),
+               damping=t.p.damping, stop_reason=t.stop_reason, failed=measure.dropped(t.stop_reason),
                n_particles=int(len(t.ids)), cell_mm=[float(x) * 1e3 for x in t.pk["cell"]], solid_fraction=t.solid_fraction,
                porosity=1.0 - t.solid_fraction, bonds_initial=t.bonds["bonds"], bonds_cross_boundary=t.bonds["cross_boundary"],
                coordination=t.bonds["bonds_per_sphere"], bonds_broken=bt + bs, bonds_broken_tension=bt, bonds_broken_shear=bs,

@@ -31,6 +31,8 @@ import time
 
 import numpy as np
 
+from . import measure
+
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 RESULTS = os.path.join(REPO, "results", "strength_ratio")
 
@@ -177,7 +179,7 @@ def _worker(job):
     res = {k: v for k, v in res.items() if not isinstance(v, np.ndarray)}
     res.update(candidate=job["candidate"], options=opts, n_req=job["n"], material=mat, calibrated=False, build_s=build_s, platen_friction=p.platen_friction, platen_young=p.platen_young,
                platen_kn_median=float(np.median(kn_platen)) if kn_platen else math.nan, bond_kn_median=float(np.median(t.bond_kn)),
-               threads=O.numThreads, failed=res["stop_reason"].startswith("stress fell"), capped_bonds=int(t.capped), bonds0=int(len(t.pairs)))
+               threads=O.numThreads, failed=measure.dropped(res["stop_reason"]), capped_bonds=int(t.capped), bonds0=int(len(t.pairs)))
     res["events"] = events_summary(t, res)
     res["curve"] = {k: [float(x) for x in t.series[k][:: max(1, len(t.series[k]) // 200)]] for k in ("strain", "stress", "broken_total")}
     with open(job["path"] + ".tmp", "w") as f:
@@ -318,6 +320,12 @@ def _ms(vals):
     return float(v.mean()), (float(v.std(ddof=1) / v.mean()) if len(v) > 1 else 0.0)
 
 
+def _se(values):
+    """Standard error of the mean (nan for fewer than two values)."""
+    v = np.asarray(values, float)
+    return float(v.std(ddof=1) / math.sqrt(len(v))) if len(v) > 1 else math.nan
+
+
 def _fmt(m, cv, nd=2):
     if not np.isfinite(m):
         return "-"
@@ -372,7 +380,7 @@ def markdown_table(rows):
         out.append(f"| {r['candidate']} | {_opts_text(r['options'])} | {r['n']} | {len(r['seeds'])} | {r['platen_friction']:g}{'' if r['platen_friction_b'] == r['platen_friction'] else ' (B: %g)' % r['platen_friction_b']} / {r['platen_young'] / 1e9:g} / {kn} | "
                    f"{_fmt(*r['fc'], 1)}{'' if r['failed_c'] else ' (no failure: not a strength)'} | {_fmt(*r['ft'], 2)}{'' if r['failed_b'] else ' (no failure)'} | {_fmt(*r['ratio'], 1)} | {_fmt(*r['E'], 1)} | {r['Z'][0]:.1f}{'' if r['spp'] == 1 else ' (%.1f; %g)' % (r['bpp'][0], r['spp'])} | {r['phi'][0]:.3f} | "
                    f"{r['steps'][0]:.0f} / {r['steps'][1]:.0f} | {r['wall'][0]:.0f} / {r['wall'][1]:.0f} | {r['drop'][0]:.2f} / {r['drop'][1]:.2f} | "
-                   f"{'yes' if r['failed'] else 'NO: ' + '; '.join(s for s in r['stops'] if not s.startswith('stress fell'))} |")
+                   f"{'yes' if r['failed'] else 'NO: ' + '; '.join(s for s in r['stops'] if not measure.dropped(s))} |")
     return "\n".join(out)
 
 
@@ -1359,28 +1367,29 @@ def session6(runs, rows):
 def session7(runs, rows, cand="conf1.0-signed-weibull1-cap2", n=10000):
     """Session 7: the capped best candidate at the paper's resolution over the seeds that have both platens; per seed, from
     the runs: fc' against each platen, their difference, fc'/ft where the seed has its splitting runs, steps and wall time."""
-    r = next((r for r in capped_rows(runs, rows, [cand]) if r["n"] == n), None)
+    cr = capped_rows(runs, rows, [cand])
+    r = next((x for x in cr if x["n"] == n), None)
     if r is None or not r["both"]:
         return ""
     base = test_candidate(cand, "brazilian")
     c30, c0 = _per_seed(runs, cand, n, "compression", 30.0), _per_seed(runs, cand, n, "compression", 0.0)
     b30, b5 = _per_seed(runs, base, n, "brazilian", PLATENS[30.0]), _per_seed(runs, base, n, "brazilian", PLATENS[0.0])
-    r2 = next((x for x in capped_rows(runs, rows, [cand]) if x["n"] == 2000), None)
+    r2 = next((x for x in cr if x["n"] == 2000), None)
     f = lambda S, s, k, d: f"{S[s][k]:.{d}f}" if s in S else "-"  # noqa: E731
     lines = ["", f"## Session 7: capped ends at N {n:,}, {len(r['both'])} seeds", "",
              f"{cand}, the C25 provisional material, platens as in session 6 (E 200 GPa, 30 / 0 deg; splitting 30 / 5 deg, uncapped). "
              "One run per line and platen, one thread each, with two to four jobs on the 2-core machine (wall times are indicative).", "",
              "| seed | fc' 30 deg [MPa] | fc' 0 deg [MPa] | 0 vs 30 | ft 30 / 5 deg [MPa] | fc'/ft 30 / 0 deg | E 30 deg [GPa] | steps 30 / 0 | wall 30 / 0 [s] |",
              "|" + "---|" * 9]
-    for s in r["both"]:
+    for s, d in zip(r["both"], r["diff_seeds"]):
         rat30 = f"{c30[s]['fc_MPa'] / b30[s]['ft_MPa']:.1f}" if s in b30 else "-"
         rat0 = f"{c0[s]['fc_MPa'] / b5[s]['ft_MPa']:.1f}" if s in b5 else "-"
-        lines.append(f"| {s} | {c30[s]['fc_MPa']:.1f} | {c0[s]['fc_MPa']:.1f} | {100 * (c0[s]['fc_MPa'] / c30[s]['fc_MPa'] - 1):+.0f} % | "
+        lines.append(f"| {s} | {c30[s]['fc_MPa']:.1f} | {c0[s]['fc_MPa']:.1f} | {100 * d:+.0f} % | "
                      f"{f(b30, s, 'ft_MPa', 2)} / {f(b5, s, 'ft_MPa', 2)} | {rat30} / {rat0} | {c30[s]['E_GPa']:.1f} | {c30[s]['steps']} / {c0[s]['steps']} | "
                      f"{c30[s]['wall_s']:.0f} / {c0[s]['wall_s']:.0f} |")
     fc30, fc0 = _ms([c30[s]["fc_MPa"] for s in r["both"]]), _ms([c0[s]["fc_MPa"] for s in r["both"]])
     ds = np.array(r["diff_seeds"])
-    se = float(ds.std(ddof=1) / math.sqrt(len(ds))) if len(ds) > 1 else math.nan
+    se = _se(ds)
     lines.append(f"| mean (CV) | {_fmt(*fc30, 1)} | {_fmt(*fc0, 1)} | {100 * ds.mean():+.0f} % | {_fmt(*r['ft30'], 2)} / {_fmt(*r['ft5'], 2)} | "
                  f"{_fmt(*r['ratio30'], 1)} / {_fmt(*r['ratio0'], 1)} | {_fmt(*r['E'], 1)} | | |")
     if len(r["both"]) < 2:
@@ -1420,7 +1429,7 @@ def grade_goal(grade="C25", cal_dir=None):
         except LookupError:
             c0 = None
         rows.append((s, c, c0, b))
-    drop = lambda x: x is not None and x["stop_reason"].startswith("stress fell below")  # noqa: E731
+    drop = lambda x: x is not None and measure.dropped(x["stop_reason"])  # noqa: E731
     both = [x for x in rows if x[2] is not None]
     m = r["model"]
     lines = ["", f"## Session 7: issue 10's goal on the calibrated {grade} grade", "",
@@ -1449,7 +1458,7 @@ def grade_goal(grade="C25", cal_dir=None):
         rb30, rb0 = _ms([x[1]["fc_MPa"] / x[3]["ft_MPa"] for x in both]), _ms([x[2]["fc_MPa"] / x[3]["ft_MPa"] for x in both])
         ftb = _ms([x[3]["ft_MPa"] for x in both])
         ds = np.array([x[2]["fc_MPa"] / x[1]["fc_MPa"] - 1 for x in both])
-        se = float(ds.std(ddof=1) / math.sqrt(len(ds)))
+        se = _se(ds)
         ss = ",".join(str(x[0]) for x in both)
         lines.append(f"| {ss} | {_fmt(*fcb30, 2)} | {_fmt(*fcb0, 2)} | {100 * ds.mean():+.1f} % | {_fmt(*ftb, 3)} | {_fmt(*rb30, 1)} / {_fmt(*rb0, 1)} | | |")
         alld = all(drop(x[1]) and drop(x[3]) for x in rows) and all(drop(x[2]) for x in both)
@@ -1492,7 +1501,7 @@ def _session6_text(cr, runs):
     ok = within(b2["fc0"], b2["fc30"])
     pr = b2["periodic"]
     ds = np.array(b2["diff_seeds"])
-    se = float(ds.std(ddof=1) / math.sqrt(len(ds)))
+    se = _se(ds)
     us = ",".join(map(str, b2["useeds"]))
     p2 = get(plain, 2000) or p8
     out = [f"**What it says.** On the seeds that have both (N 2000, seeds {us}), capping the end layers moves the strength of "

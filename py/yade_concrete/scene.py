@@ -364,7 +364,7 @@ class LabTest:
         if p.law == "concrete" and self.law.numericError:
             self.finish(f"numeric error: {self.law.numericError}")
         elif self.i_peak is not None and stress < p.stop_fraction * self.peak and strain > self.series["strain"][self.i_peak]:
-            self.finish(f"stress fell below {p.stop_fraction} of the peak")
+            self.finish(f"{measure.STOP_DROP} {p.stop_fraction} of the peak")
         elif strain >= p.strain_limit:
             self.finish(f"strain limit {p.strain_limit} reached")
         elif p.progress and time.time() - self.t_print > 10:

@@ -1,14 +1,20 @@
 """Wall time of the C25 compression scene against particle count, at the quasi-static rate of each size (issue 7).
 
-/usr/bin/python3 scripts/bench_scaling.py [--n 1000,2000,4000,10000] [--threads 1,2] [--repeats 2] [--out bench/scaling.json]
+/usr/bin/python3 scripts/bench_scaling.py [--n 1000,2000,4000,10000] [--threads 1,2] [--repeats 2] [--rates transit|measured]
+    [--out bench/scaling.json]
 
 Each run is the user's command, `build/yade-concrete -jJ -n -x scripts/compression.py --calibration provisional
 --n N --strain-rate r(N) --no-plots`, in a fresh process; sizes and thread counts alternate within a repeat, so
-that a slow spell of the shared host hits all of them. The rate keeps the loading time a fixed multiple of the
-wave transit time across the specimen (D ~ N^(1/3)): r(N) = rate0 (2000 / N)^(1/3), rate0 = 1/s the balanced
-preset's, quasi-static at N 2000 (bench/README.md, strain-rate axis). The run's own `wall_s` (summary.json: the
-loading, without building the packing) is taken, its median over the repeats, and the exponent is the
-least-squares slope of log(wall) on log(particles); the same for steps and for the time per step.
+that a slow spell of the shared host hits all of them. The rate r(N):
+- `transit` (default): the loading time is kept a fixed multiple of the wave transit time across the specimen
+  (D ~ N^(1/3)): r(N) = rate0 (2000 / N)^(1/3), rate0 = 1/s the balanced preset's. scripts/tradeoff.py
+  --quasi-static measured that the rate effect grows with size at least that fast (bench/README.md);
+- `measured`: the quasi-static rate of each size as measured by `scripts/tradeoff.py --quasi-static`
+  (bench/tradeoff/quasi_static.json: the fastest rate of 0.25, 0.5, 1, 2 /s whose fc' is within 2 % of the
+  slowest's at that size; a factor-2 grid, so its exponent moves in jumps).
+The run's own `wall_s` (summary.json: the loading, without building the packing) is taken, its median over the
+repeats, and the exponent is the least-squares slope of log(wall) on log(particles); the same for steps and for
+the time per step.
 """
 
 import argparse
@@ -26,11 +32,19 @@ sys.path.insert(0, os.path.join(REPO, "py"))
 from yade_concrete.tradeoff import scaling_rate as rate  # noqa: E402  (rate0 at n 2000, scaled as n^(-1/3))
 
 
-def run(n, threads, rate0, seed):
+def measured_rates(path=os.path.join(REPO, "bench", "tradeoff", "quasi_static.json")):
+    """{n: quasi-static rate} from scripts/tradeoff.py --quasi-static."""
+    if not os.path.isfile(path):
+        sys.exit(f"bench_scaling.py: error: no {path}: measure the rates first (/usr/bin/python3 scripts/tradeoff.py --quasi-static --seeds 1,2), or use --rates transit")
+    with open(path) as f:
+        return {int(n): v["rate"] for n, v in json.load(f).items() if v.get("rate")}
+
+
+def run(n, threads, rate, seed):
     with tempfile.TemporaryDirectory(prefix="bench-scaling-") as d:
         out = os.path.join(d, "run")
         cmd = [os.path.join(REPO, "build", "yade-concrete"), f"-j{threads}", "-n", "-x", os.path.join(REPO, "scripts", "compression.py"),
-               "--calibration", "provisional", "--n", str(n), "--seed", str(seed), "--strain-rate", str(rate(n, rate0)), "--no-plots",
+               "--calibration", "provisional", "--n", str(n), "--seed", str(seed), "--strain-rate", str(rate), "--no-plots",
                "--out", out]
         r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
         path = os.path.join(out, "summary.json")
@@ -38,7 +52,7 @@ def run(n, threads, rate0, seed):
             raise RuntimeError(f"run failed (n {n}, -j{threads}): {' '.join(cmd)}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}")
         with open(path) as f:
             s = json.load(f)
-    return {k: s[k] for k in ("n_particles", "steps", "wall_s", "fc_MPa")} | {"n": n, "threads": threads, "strain_rate": rate(n, rate0)}
+    return {k: s[k] for k in ("n_particles", "steps", "wall_s", "fc_MPa")} | {"n": n, "threads": threads, "strain_rate": rate}
 
 
 def slope(xs, ys):
@@ -80,21 +94,30 @@ def main():
     ap.add_argument("--n", default="1000,2000,4000,10000")
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--repeats", type=int, default=2)
-    ap.add_argument("--rate0", type=float, default=1.0, help="strain rate at n 2000 (default 1/s, the balanced preset)")
+    ap.add_argument("--rates", choices=("measured", "transit"), default="transit", help="r(N): see above (default transit)")
+    ap.add_argument("--rate0", type=float, default=1.0, help="--rates transit: the strain rate at n 2000 (default 1/s, the balanced preset)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", default=os.path.join(REPO, "bench", "scaling.json"))
     a = ap.parse_args()
     ns, js = [int(x) for x in a.n.split(",")], [int(x) for x in a.threads.split(",")]
+    if a.rates == "measured":
+        q = measured_rates()
+        missing = [n for n in ns if n not in q]
+        if missing:
+            sys.exit(f"bench_scaling.py: error: no measured quasi-static rate for n {missing} in bench/tradeoff/quasi_static.json (scripts/tradeoff.py --quasi-static)")
+        rates = {n: q[n] for n in ns}
+    else:
+        rates = {n: rate(n, a.rate0) for n in ns}
     runs = []
     for rep in range(a.repeats):
         for n in (ns if rep % 2 == 0 else ns[::-1]):
             for j in (js if (rep + ns.index(n)) % 2 == 0 else js[::-1]):
-                r = run(n, j, a.rate0, a.seed)
+                r = run(n, j, rates[n], a.seed)
                 runs.append(r)
                 print(f"repeat {rep + 1}: n {n} -j{j}: {r['n_particles']} spheres, {r['steps']} steps, {r['wall_s']:.1f} s", flush=True)
     rows, exps = summarize(runs)
     with open(a.out, "w") as f:
-        json.dump({"command": " ".join(["scripts/bench_scaling.py"] + sys.argv[1:]), "runs": runs, "rows": rows, "exponents": exps}, f, indent=1)
+        json.dump({"command": " ".join(["scripts/bench_scaling.py"] + sys.argv[1:]), "rates": a.rates, "runs": runs, "rows": rows, "exponents": exps}, f, indent=1)
     print(table(rows, exps))
 
 

@@ -3,6 +3,11 @@ strain rate and damping around a base point; errors against the most accurate po
 (markdown + JSON) and a Pareto plot (error against wall time).
 
     /usr/bin/python3 scripts/tradeoff.py [--tests compression,brazilian] [--seeds 1,2,3] [--out bench/tradeoff]
+    /usr/bin/python3 scripts/tradeoff.py --quasi-static [--seeds 1,2]
+
+--quasi-static: instead, the quasi-static rate of each size of the size-scaling series, measured: C25 compression
+at 0.25, 0.5, 1 and 2 /s for n 1000-10000 (tradeoff.QS_RATES, SCALING_N), each rate on the same seeds; writes
+quasi_static.json (read by scripts/bench_scaling.py) and quasi_static.md into --out.
 
 Every run is kept as one JSON in the results folder: a stopped sweep resumes where it was.
 """
@@ -22,12 +27,15 @@ def main():
     ap.add_argument("--out", default="bench/tradeoff")
     ap.add_argument("--table-only", action="store_true", help="no runs: the table and plot from the runs kept so far")
     ap.add_argument("--reverse", action="store_true", help="run the points most expensive first (a second sweep process on the same folder)")
+    ap.add_argument("--quasi-static", action="store_true", help="the quasi-static rate of each size (see above)")
     a = ap.parse_args()
     from yade_concrete import boot
 
     boot.boot()
     from yade_concrete import output, tradeoff
 
+    if a.quasi_static:
+        return quasi_static(a, tradeoff, output)
     pts = tradeoff.points(tuple(a.tests.split(",")), tuple(int(s) for s in a.seeds.split(",")))
     recs = []
     for k, (test, fields, seed) in enumerate(pts[::-1] if a.reverse else pts):
@@ -91,6 +99,35 @@ def main():
         fig.savefig(os.path.join(a.out, "pareto.png"), dpi=110)
     except ImportError:
         pass
+
+
+def quasi_static(a, tradeoff, output):
+    seeds = tuple(int(s) for s in a.seeds.split(","))
+    pts = tradeoff.qs_points(seeds)
+    recs = []
+    for k, (test, fields, seed) in enumerate(pts[::-1] if a.reverse else pts):
+        path = os.path.join(a.out, "runs", tradeoff.key(test, fields, seed, a.grade) + ".json")
+        if a.table_only:
+            if os.path.isfile(path):
+                with open(path) as f:
+                    recs.append(json.load(f))
+            continue
+        r = tradeoff.run_point(test, fields, seed, a.grade, os.path.join(a.out, "runs"))
+        recs.append(r)
+        print(f"[{k+1}/{len(pts)}] n {fields['n']} rate {fields['strain_rate']} seed {seed}: fc {r['fc_MPa']:.3f} {r['steps']} steps {r['wall_s']:.1f} s", flush=True)
+    qs = tradeoff.quasi_static(recs)
+    output.write_json(os.path.join(a.out, "quasi_static.json"), {str(n): v for n, v in qs.items()})
+    lines = [f"`/usr/bin/python3 scripts/tradeoff.py --quasi-static --seeds {a.seeds}`: C25 compression ({a.grade}, the provisional set), "
+             f"damping {tradeoff.BASE['damping']}, dt_safety {tradeoff.BASE['dt_safety']}; fc' is the mean over the seeds, its change against "
+             f"the slowest rate in %. The quasi-static rate is the fastest one within {tradeoff.QS_TOL_PCT:g} % (with every slower one).", "",
+             "| n | seeds | " + " | ".join(f"{v:g}/s: fc' MPa (change %), steps" for v in tradeoff.QS_RATES) + " | quasi-static rate |",
+             "|---|---|" + "---|" * len(tradeoff.QS_RATES) + "---|"]
+    for n, v in qs.items():
+        cells = [f"{v['rates'][r]['fc_MPa']:.2f} ({v['rates'][r]['diff_pct']:+.1f}), {v['rates'][r]['steps']:.0f}" if r in v["rates"] else "-"
+                 for r in tradeoff.QS_RATES]
+        lines.append(f"| {n} | {','.join(map(str, v['seeds']))} | " + " | ".join(cells) + f" | {'-' if v['rate'] is None else format(v['rate'], 'g') + '/s'} |")
+    output.write_atomic(os.path.join(a.out, "quasi_static.md"), "\n".join(lines) + "\n")
+    print("\n".join(lines))
 
 
 if __name__ == "__main__":

@@ -213,7 +213,8 @@ def calibrate(grade, setup, E_target=None):
         "runs": len(setup.ledger),  # every run used: shape solves, references, final sets of all rounds
         "runs_wall_s": sum(setup.ledger.values()),  # their simulations' own wall time (single-threaded)
         "wall_s": time.time() - t0,  # this call's wall time (less where runs came from calibration/runs/)
-        "method": "shape by brentq on the mean fc'/ft over the shape seeds, Ec and T by scaling of their mean, final set over the seeds"
+        "method": ("shape by brentq on the mean fc'/ft over the shape seeds, " if setup.shape else "the model held as given (no shape solved), ")
+                  + "Ec and T by scaling of their mean, final set over the seeds"
                   + ("; repeated at the last set's scale while |error| > tol_pct" if setup.refine else ""),
     }
 

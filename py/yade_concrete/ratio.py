@@ -1412,7 +1412,7 @@ def session7(runs, rows, cand="conf1.0-signed-weibull1-cap2", n=10000):
 
 
 def grade_goal(grade="C25", cal_dir=None):
-    """Session 7: issue 10's goal checked on the calibrated grade itself (calibration/<grade>.json, capped ends), from the
+    """Issue 10's goal checked on the calibrated grade itself (calibration/<grade>.json, capped ends; session 7), from the
     calibration's kept runs: per seed fc' against frictional (30 deg) and frictionless platens, ft, fc'/ft, E, and whether
     both tests dropped past the peak. Runs nothing; a seed without its frictionless run is left out of that column."""
     from . import calibrate as C
@@ -1432,14 +1432,14 @@ def grade_goal(grade="C25", cal_dir=None):
     drop = lambda x: x is not None and measure.dropped(x["stop_reason"])  # noqa: E731
     both = [x for x in rows if x[2] is not None]
     m = r["model"]
-    lines = ["", f"## Session 7: issue 10's goal on the calibrated {grade} grade", "",
+    lines = ["", f"## Issue 10's goal on the calibrated {grade} grade (sessions 7-8)", "",
              f"`calibration/{grade}.json`: the paper's law with signed confinement (beta {m.get('confinement_factor', 0):.4f}), Weibull scatter "
              f"(m {m.get('weibull_modulus', 0):g}) and capped ends (h {m.get('end_cap', 0):g}, compression only), young "
              f"{r['material']['young'] / 1e9:.2f} GPa, T = C = {r['material']['tensile_strength'] / 1e6:.3f} MPa, n {r['resolution']['n']}, the balanced "
              "preset's loading. Platens: FrictMat walls of E 200 GPa, friction 30 deg (the calibration's) or 0 deg (compression); "
              "the splitting test's strips at 30 deg. Seeds "
              f"{','.join(map(str, r['resolution']['seeds']))} are the calibration's, {','.join(map(str, r.get('validation', {}).get('seeds', []))) or '-'} "
-             "its validation (`calibration/README.md`, session 7). Every figure is a kept run of `calibration/runs/` "
+             "its validation (`calibration/README.md`). Every figure is a kept run of `calibration/runs/` "
              "(`calibrate.kept_run`); the frictionless ones come from "
              f"`/usr/bin/python3 scripts/calibrate.py --grades {grade} --validate 1,2,3,4,5,6 --platen-friction 0`.", "",
              "| seed | fc' 30 deg [MPa] | fc' 0 deg [MPa] | 0 vs 30 | ft [MPa] | fc'/ft 30 / 0 deg | E [GPa] | post-peak drop: compression 30 / 0, splitting |",

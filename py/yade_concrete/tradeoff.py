@@ -42,6 +42,51 @@ KEYS = {"compression": ("fc_MPa", "E_GPa"), "brazilian": ("ft_MPa",)}
 SCALING_N = [1000, 2000, 4000, 10000]
 
 
+# the quasi-static rate of each size, measured rather than assumed: compression of every size of the scaling series
+# at each of QS_RATES (the same seeds at every rate); q(n) is the fastest rate whose fc' and every slower rate's are
+# within QS_TOL_PCT (the balanced preset's tolerance) of the slowest rate's, as means over the seeds
+QS_RATES = [0.25, 0.5, 1.0, 2.0]
+QS_TOL_PCT = 2.0
+
+
+def qs_points(seeds=(1, 2)):
+    """(test, fields, seed) of the quasi-static-rate study, cheapest first (n 10,000 at 0.25/s last)."""
+    return sorted((("compression", dict(BASE, n=n, strain_rate=r), s) for n in SCALING_N for r in QS_RATES for s in seeds), key=cost_estimate)
+
+
+def quasi_static(recs, tol_pct=QS_TOL_PCT):
+    """{n: {"seeds", "rates": {rate: {"fc_MPa", "diff_pct", "steps", "wall_s"}}, "rate"}} from the study's runs.
+    Means are over the seeds run at every rate of that size (paired: the same packings), diff_pct against the slowest
+    rate; "rate" is q(n), or None while a rate up to the first one out of the tolerance is missing (a size without its
+    slowest rate is left out)."""
+    out = {}
+    for n in SCALING_N:
+        rs = [r for r in recs if r["test"] == "compression" and r["fields"] == dict(BASE, n=n, strain_rate=r["fields"]["strain_rate"])
+              and r["fields"]["strain_rate"] in QS_RATES and r.get("fc_MPa")]
+        rates = sorted({r["fields"]["strain_rate"] for r in rs})
+        if not rates or rates[0] != QS_RATES[0]:
+            continue
+        seeds = sorted(set.intersection(*({r["seed"] for r in rs if r["fields"]["strain_rate"] == v} for v in rates)))
+        if not seeds:
+            continue
+        row = {}
+        for v in rates:
+            sel = [r for r in rs if r["fields"]["strain_rate"] == v and r["seed"] in seeds]
+            row[v] = {k: statistics.mean(r[k] for r in sel) for k in ("fc_MPa", "steps", "wall_s")}
+        for v in rates:
+            row[v]["diff_pct"] = 100 * (row[v]["fc_MPa"] / row[rates[0]]["fc_MPa"] - 1)
+        q = rates[0]
+        for v in QS_RATES:
+            if v not in row:  # a rate not run yet: no answer (it might fail the tolerance)
+                q = None
+                break
+            if abs(row[v]["diff_pct"]) > tol_pct:
+                break
+            q = v
+        out[n] = {"seeds": seeds, "rates": row, "rate": q}
+    return out
+
+
 def scaling_rate(n, rate0=BASE["strain_rate"]):
     """The quasi-static rate of size n: rate0 at BASE's n, scaled as 1 / D ~ n^(-1/3) (loading time / transit time fixed)."""
     return round(rate0 * (BASE["n"] / n) ** (1 / 3), 4)

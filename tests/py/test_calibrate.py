@@ -130,6 +130,28 @@ def test_calibrate_recovers_an_exactly_scaling_model(monkeypatch, tmp_path):
     assert len(r["rounds"]) == 1  # within the goal after one round: no refinement
 
 
+def test_calibrate_without_a_shape_holds_the_model_and_scales_T_by_least_squares(monkeypatch, tmp_path):
+    """No --shape (session 8's recalibration on 18 seeds): the model is held, so fc'/ft stays what it is and T
+    splits the two strengths' errors. Stand-in with fc' = 20 T, ft = T: for C25 (29.08 / 1.20) the least-squares
+    T = (20/29.08 + 1/1.2) / (400/29.08^2 + 1/1.2^2) = 1.30292 MPa by hand (fc' -10.4 %, ft +8.6 %), young = E / 0.9;
+    two sets (reference, scaled) x 2 seeds x 2 tests = 8 runs."""
+    import math
+
+    def fake_run_one(fields, runs_dir):
+        assert fields["confinement_factor"] == 2.0
+        T, young = fields["tensile_strength"], fields["young"]
+        return {"fc_MPa": 20 * T / 1e6, "ft_MPa": T / 1e6, "E_GPa": 0.9 * young / 1e9, "wall_s": 1.0}
+
+    monkeypatch.setattr(C, "run_one", fake_run_one)
+    s = C.Setup(seeds=(1, 2), model={"confinement_factor": 2.0}, young0=30e9, tensile0=3e6, runs_dir=str(tmp_path))
+    r = C.calibrate("C25", s)
+    assert r["model"] == {"confinement_factor": 2.0}
+    assert r["material"]["tensile_strength"] == pytest.approx(1.30292e6, rel=1e-5)
+    assert r["material"]["young"] == pytest.approx(4.7 * math.sqrt(29.08) / 0.9 * 1e9, rel=1e-12)
+    assert r["error_pct"]["fc"] == pytest.approx(-10.39, abs=0.01) and r["error_pct"]["ft"] == pytest.approx(8.58, abs=0.01)
+    assert r["runs"] == 8 and "no shape solved" in r["method"]
+
+
 def test_validation_against_other_platens_changes_only_the_compression_runs():
     """--validate S --platen-friction 0: the compression runs get frictionless platens; the splitting runs keep the
     calibration's fields (so their runs are found again in calibration/runs/), and without the option the fields hold

@@ -76,3 +76,38 @@ def test_scaling_bench_exponents_of_hand_made_power_laws():
     assert exps[1]["wall_s"] == pytest.approx(m.slope(xs, ys))
     assert m.slope(xs, [1e-6 * n ** 1.5 for n in xs]) == pytest.approx(1.5)
     assert exps[1]["ms_per_step"] == pytest.approx(exps[1]["wall_s"] - 1 / 3)
+
+
+def _qs_rec(n, rate, seed, fc):
+    from yade_concrete import tradeoff as T
+
+    return {"test": "compression", "fields": dict(T.BASE, n=n, strain_rate=rate), "seed": seed, "fc_MPa": fc, "steps": 1000 / rate, "wall_s": 1.0 / rate}
+
+
+def test_quasi_static_rate_is_the_fastest_within_the_tolerance_of_the_slowest():
+    # n 2000: means 30.0, 30.3, 30.9, 31.5 -> +0, +1, +3, +5 % against 0.25/s: q = 0.5 (1/s is 3 % off);
+    # n 4000: +0, +1.5, -0.5, +2.5 %: 1/s is back within 2 % but 2/s is not: q = 1; seed 2 of n 2000 lacks the
+    # 2/s run, so n 2000 averages seed 1 alone (paired means: the same packings at every rate)
+    from yade_concrete import tradeoff as T
+
+    recs = [_qs_rec(2000, r, 1, fc) for r, fc in zip(T.QS_RATES, (30.0, 30.3, 30.9, 31.5))]
+    recs += [_qs_rec(2000, r, 2, 99.0) for r in T.QS_RATES[:3]]
+    recs += [_qs_rec(4000, r, s, fc) for s in (1, 2) for r, fc in zip(T.QS_RATES, (20.0, 20.3, 19.9, 20.5))]
+    recs += [_qs_rec(10000, 1.0, 1, 30.0)]  # no slowest rate yet: n 10000 left out
+    recs += [_qs_rec(1000, r, 1, 30.0) for r in (0.25, 1.0)]  # 0.5/s not run yet: no answer, though 1/s is within
+    qs = T.quasi_static(recs)
+    assert sorted(qs) == [1000, 2000, 4000]
+    assert qs[1000]["rate"] is None
+    assert qs[2000]["seeds"] == [1] and qs[2000]["rate"] == 0.5
+    assert qs[2000]["rates"][1.0]["diff_pct"] == pytest.approx(3.0)
+    assert qs[4000]["seeds"] == [1, 2] and qs[4000]["rate"] == 1.0
+    assert qs[4000]["rates"][2.0]["diff_pct"] == pytest.approx(2.5)
+
+
+def test_scaling_bench_measured_rates_missing_file_is_named(tmp_path):
+    m = _bench_scaling()
+    with pytest.raises(SystemExit, match="tradeoff.py --quasi-static"):
+        m.measured_rates(str(tmp_path / "none.json"))
+    p = tmp_path / "qs.json"
+    p.write_text('{"2000": {"rate": 1.0}, "10000": {"rate": 0.5}}')
+    assert m.measured_rates(str(p)) == {2000: 1.0, 10000: 0.5}

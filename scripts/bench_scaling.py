@@ -40,11 +40,11 @@ def measured_rates(path=os.path.join(REPO, "bench", "tradeoff", "quasi_static.js
         return {int(n): v["rate"] for n, v in json.load(f).items() if v.get("rate")}
 
 
-def run(n, threads, rate, seed):
+def run(n, threads, strain_rate, seed):
     with tempfile.TemporaryDirectory(prefix="bench-scaling-") as d:
         out = os.path.join(d, "run")
         cmd = [os.path.join(REPO, "build", "yade-concrete"), f"-j{threads}", "-n", "-x", os.path.join(REPO, "scripts", "compression.py"),
-               "--calibration", "provisional", "--n", str(n), "--seed", str(seed), "--strain-rate", str(rate), "--no-plots",
+               "--calibration", "provisional", "--n", str(n), "--seed", str(seed), "--strain-rate", str(strain_rate), "--no-plots",
                "--out", out]
         r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
         path = os.path.join(out, "summary.json")
@@ -52,7 +52,7 @@ def run(n, threads, rate, seed):
             raise RuntimeError(f"run failed (n {n}, -j{threads}): {' '.join(cmd)}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}")
         with open(path) as f:
             s = json.load(f)
-    return {k: s[k] for k in ("n_particles", "steps", "wall_s", "fc_MPa")} | {"n": n, "threads": threads, "strain_rate": rate}
+    return {k: s[k] for k in ("n_particles", "steps", "wall_s", "fc_MPa")} | {"n": n, "threads": threads, "strain_rate": strain_rate}
 
 
 def slope(xs, ys):

@@ -37,18 +37,8 @@ def main():
     if a.quasi_static:
         return quasi_static(a, tradeoff, output)
     pts = tradeoff.points(tuple(a.tests.split(",")), tuple(int(s) for s in a.seeds.split(",")))
-    recs = []
-    for k, (test, fields, seed) in enumerate(pts[::-1] if a.reverse else pts):
-        if a.table_only:
-            path = os.path.join(a.out, "runs", tradeoff.key(test, fields, seed, a.grade) + ".json")
-            if os.path.isfile(path):
-                with open(path) as f:
-                    recs.append(json.load(f))
-            continue
-        r = tradeoff.run_point(test, fields, seed, a.grade, os.path.join(a.out, "runs"))
-        recs.append(r)
-        print(f"[{k+1}/{len(pts)}] {test} {fields} seed {seed}: fc {r.get('fc_MPa')} ft {r.get('ft_MPa')} E {r.get('E_GPa')} "
-              f"{r['wall_s']:.1f} s", flush=True)
+    recs = collect(a, pts, tradeoff, lambda test, fields, seed, r: f"{test} {fields} seed {seed}: fc {r.get('fc_MPa')} ft {r.get('ft_MPa')} "
+                   f"E {r.get('E_GPa')} {r['wall_s']:.1f} s")
     rows = tradeoff.table(recs)
     output.write_json(os.path.join(a.out, "table.json"), rows)
     lines = ["| test | axis | value | N | seeds | wall s | steps | Mparticle-steps | measure: value (error vs reference %, seed spread %) |",
@@ -101,23 +91,29 @@ def main():
         pass
 
 
-def quasi_static(a, tradeoff, output):
-    seeds = tuple(int(s) for s in a.seeds.split(","))
-    pts = tradeoff.qs_points(seeds)
+def collect(a, pts, tradeoff, describe):
+    """Each point's run: the kept one, else run now (--table-only: kept ones only); a new run is printed by describe."""
     recs = []
     for k, (test, fields, seed) in enumerate(pts[::-1] if a.reverse else pts):
-        path = os.path.join(a.out, "runs", tradeoff.key(test, fields, seed, a.grade) + ".json")
         if a.table_only:
+            path = os.path.join(a.out, "runs", tradeoff.key(test, fields, seed, a.grade) + ".json")
             if os.path.isfile(path):
                 with open(path) as f:
                     recs.append(json.load(f))
             continue
         r = tradeoff.run_point(test, fields, seed, a.grade, os.path.join(a.out, "runs"))
         recs.append(r)
-        print(f"[{k+1}/{len(pts)}] n {fields['n']} rate {fields['strain_rate']} seed {seed}: fc {r['fc_MPa']:.3f} {r['steps']} steps {r['wall_s']:.1f} s", flush=True)
+        print(f"[{k+1}/{len(pts)}] {describe(test, fields, seed, r)}", flush=True)
+    return recs
+
+
+def quasi_static(a, tradeoff, output):
+    seeds = tuple(int(s) for s in a.seeds.split(","))
+    recs = collect(a, tradeoff.qs_points(seeds), tradeoff, lambda test, fields, seed, r: f"n {fields['n']} rate {fields['strain_rate']} seed {seed}: "
+                   f"fc {r['fc_MPa']:.3f} {r['steps']} steps {r['wall_s']:.1f} s")
     qs = tradeoff.quasi_static(recs)
     output.write_json(os.path.join(a.out, "quasi_static.json"), {str(n): v for n, v in qs.items()})
-    lines = [f"`/usr/bin/python3 scripts/tradeoff.py --quasi-static --seeds {a.seeds}`: C25 compression ({a.grade}, the provisional set), "
+    lines = [f"`/usr/bin/python3 scripts/tradeoff.py --quasi-static --seeds {a.seeds}`: {a.grade} compression (the provisional set), "
              f"damping {tradeoff.BASE['damping']}, dt_safety {tradeoff.BASE['dt_safety']}; fc' is the mean over the seeds, its change against "
              f"the slowest rate in %. The quasi-static rate is the fastest one within {tradeoff.QS_TOL_PCT:g} % (with every slower one).", "",
              "| n | seeds | " + " | ".join(f"{v:g}/s: fc' MPa (change %), steps" for v in tradeoff.QS_RATES) + " | quasi-static rate |",

@@ -293,7 +293,7 @@ class MpiLabTest(S.LabTest):
         stop = mp.comm.bcast(stop, root=0)
         if stop:
             self.finished, self.stop_reason = True, stop
-            O.pause()
+            S.stop_after_step()
 
     def _master_row(self, parts):
         from yade import O

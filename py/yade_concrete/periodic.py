@@ -345,12 +345,12 @@ class PeriodicTest:
             self.finish(f"strain limit {self.strain_limit} reached")
 
     def finish(self, reason):
-        from yade import O
+        from .scene import stop_after_step
 
         self.finished, self.stop_reason = True, reason
         self.wall_s = time.time() - self.t_wall0
         self.result = summary(self)
-        O.pause()
+        stop_after_step()
 
 
 def run(t, max_steps=400000):

@@ -198,17 +198,13 @@ class LabTest:
         if p.vtk:
             os.makedirs(os.path.join(self.out.path, "vtk"), exist_ok=True)
             rec = ["spheres", "velocity", "intr"] + (["cpm"] if p.law == "cpm" else [])
-            if p.law == "concrete" and p.confinement_factor > 0:
-                # open bug (session 4): with the confinement engine in the scene, YADE's VTKRecorder crashed writing the
-                # interactions (SIGSEGV in vtkXMLWriter::WriteCellDataAppendedData) in 4 of 36 splitting runs at
-                # n 300 (--vtk 500, 3 runs at a time); 0 of 42 without confinement. Not understood: until it is,
-                # the interactions are not recorded for such scenes.
-                rec.remove("intr")
-                if self.verbose:
-                    print("[yade-concrete] --vtk: interactions not recorded with the confinement option (a crash in VTKRecorder, "
-                          "see scene.py); spheres and velocities are", flush=True)
+            # multiblock: one snap-<iter>.vtm per snapshot (its blocks in snap-<iter>/). YADE 2023.02a's separate-file
+            # mode writes the interactions and then tests an uninitialised MPI rank (VTKRecorder.cpp, "if (rank == 0)"
+            # without parallelMode): when the heap held a 0 there it also wrote a parallel .pvtp with a garbage number
+            # of pieces, which crashed yade (SIGSEGV in vtkXMLWriter) or took all memory (two runs OOM-killed at 14
+            # and 24 GB, session 9). The multiblock path tests the rank only in parallelMode.
             O.engines = O.engines + [w.VTKRecorder(iterPeriod=p.vtk, fileName=os.path.join(self.out.path, "vtk", "snap-"), recorders=rec,
-                                                   label="vtk")]
+                                                   multiblock=True, label="vtk")]
 
     # ---- bonds ------------------------------------------------------------------------------------------------
     def _cap_ends(self, h):
@@ -379,8 +375,8 @@ class LabTest:
     def finish(self, reason):
         from yade import O
 
-        # called from the PyRunner (simulation thread): everything is written before O.pause(), so that a
-        # script's O.wait() returns only once the run folder is complete
+        # called from the PyRunner (simulation thread): everything is written before the loop is told to stop, so
+        # that a script's O.wait() returns only once the run folder is complete
         self.finished, self.stop_reason = True, reason
         self.wall_s = time.time() - self.t_wall0
         self.result = self.summary()
@@ -391,7 +387,7 @@ class LabTest:
                   f"{k} = {self.result[k]:.3f}, {e_txt}{self.wall_s:.1f} s", flush=True)
         if self.out is not None:
             self.out.finish(self)
-        O.pause()
+        stop_after_step()
 
     def damage(self):
         return measure.damage(self.bonds0, self._counts(self.bonded_pairs()))
@@ -428,6 +424,18 @@ class LabTest:
         s = measure.summarize(self.series, p, s)
         s["lab"] = P.LAB[p.grade]
         return s
+
+
+def stop_after_step():
+    """Stop the simulation loop at the end of the current step; for a PyRunner's command, in place of O.pause().
+
+    O.pause() from inside the loop only clears the loop's flag: O.wait() in the main thread then returns while the
+    simulation thread still runs the engines after the PyRunner (the VTKRecorder), so that a script could read,
+    reset or leave O in the middle of a step (tests/py/test_vtk.py). With stopAtIter the loop ends only once the
+    step is complete, so O.wait() returns after every engine of that step has run."""
+    from yade import O
+
+    O.stopAtIter = O.iter + 1
 
 
 def stable_fraction(bond_range):

@@ -153,16 +153,16 @@ def scale_material(young0, tensile0, E0, fc0, ft0, E_target, fc_target, ft_targe
 
 def _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket):
     """One round at the reference scale (young0, tensile0): shape (in bracket), scaling, final set. Returns
-    (shape, young, tensile, final measurement)."""
+    (shape, young, tensile, final measurement, scaled): scaled is False when the reference set was the answer."""
     ref_setup = dataclasses.replace(setup, young0=young0, tensile0=tensile0, bracket=bracket)
     shape = solve_shape(ref_setup, ratio_t) if setup.shape else None
     ref = measure(setup, young0, tensile0, shape, setup.shape_seeds or setup.seeds)
     if (setup.shape_seeds is None or tuple(setup.shape_seeds) == tuple(setup.seeds)) and _within(_errors(ref, tg, E_t), setup.tol_pct):
         # the reference set itself meets the goal on all the seeds: it is the answer. Scaling it by a factor near 1
         # would only draw the seed noise again (near C30's runaway, beta 1.1333 -> 1.136 moved one seed's fc' by -10 %)
-        return shape, young0, tensile0, ref
+        return shape, young0, tensile0, ref, False
     young, tensile = scale_material(young0, tensile0, ref["E_mean"], ref["fc_mean"], ref["ft_mean"], E_t, tg["fc_MPa"], tg["ft_MPa"])
-    return shape, young, tensile, measure(setup, young, tensile, shape)
+    return shape, young, tensile, measure(setup, young, tensile, shape), True
 
 
 def _errors(fin, tg, E_t):
@@ -187,10 +187,10 @@ def calibrate(grade, setup, E_target=None):
     rounds = []
     for i in range(1 + max(0, setup.refine)):
         bracket = setup.bracket if i == 0 else (setup.refine_bracket or setup.bracket)
-        shape, young, tensile, fin = _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket)
+        shape, young, tensile, fin, scaled = _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket)
         err = _errors(fin, tg, E_t)
         rounds.append({"young0": young0, "tensile0": tensile0, "bracket": list(bracket) if bracket else None, "shape": shape,
-                       "young": young, "tensile_strength": tensile, "error_pct": err, "fc_over_ft": fin["ratio_mean"]})
+                       "young": young, "tensile_strength": tensile, "error_pct": err, "fc_over_ft": fin["ratio_mean"], "scaled": scaled})
         if _within(err, setup.tol_pct):
             break
         young0, tensile0 = young, tensile
@@ -214,7 +214,8 @@ def calibrate(grade, setup, E_target=None):
         "runs_wall_s": sum(setup.ledger.values()),  # their simulations' own wall time (single-threaded)
         "wall_s": time.time() - t0,  # this call's wall time (less where runs came from calibration/runs/)
         "method": ("shape by brentq on the mean fc'/ft over the shape seeds, " if setup.shape else "the model held as given (no shape solved), ")
-                  + "Ec and T by scaling of their mean, final set over the seeds"
+                  + ("Ec and T by scaling of their mean, final set over the seeds" if scaled else
+                     "Ec and T as given: their reference set met the goal on all the seeds, so it was kept (no scaled set)")
                   + ("; repeated at the last set's scale while |error| > tol_pct" if setup.refine else ""),
     }
 

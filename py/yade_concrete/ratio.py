@@ -1432,7 +1432,7 @@ def grade_goal(grade="C25", cal_dir=None):
     drop = lambda x: x is not None and measure.dropped(x["stop_reason"])  # noqa: E731
     both = [x for x in rows if x[2] is not None]
     m = r["model"]
-    lines = ["", f"## Issue 10's goal on the calibrated {grade} grade (sessions 7-8)", "",
+    lines = ["", f"## Issue 10's goal on the calibrated {grade} grade (sessions 7-9)", "",
              f"`calibration/{grade}.json`: the paper's law with signed confinement (beta {m.get('confinement_factor', 0):.4f}), Weibull scatter "
              f"(m {m.get('weibull_modulus', 0):g}) and capped ends (h {m.get('end_cap', 0):g}, compression only), young "
              f"{r['material']['young'] / 1e9:.2f} GPa, T = C = {r['material']['tensile_strength'] / 1e6:.3f} MPa, n {r['resolution']['n']}, the balanced "

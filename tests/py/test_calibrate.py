@@ -149,7 +149,26 @@ def test_calibrate_without_a_shape_holds_the_model_and_scales_T_by_least_squares
     assert r["material"]["tensile_strength"] == pytest.approx(1.30292e6, rel=1e-5)
     assert r["material"]["young"] == pytest.approx(4.7 * math.sqrt(29.08) / 0.9 * 1e9, rel=1e-12)
     assert r["error_pct"]["fc"] == pytest.approx(-10.39, abs=0.01) and r["error_pct"]["ft"] == pytest.approx(8.58, abs=0.01)
-    assert r["runs"] == 8 and "no shape solved" in r["method"]
+    assert r["runs"] == 8 and "no shape solved" in r["method"] and "by scaling" in r["method"]
+    assert [x["scaled"] for x in r["rounds"]] == [True]
+
+
+def test_calibrate_keeps_a_reference_set_that_meets_the_goal(monkeypatch, tmp_path):
+    """Session 9: given Ec and T whose set is within 2 % on all the seeds, that set is the answer, unscaled. Stand-in
+    with fc' = 24.25 T and ft = T at T = 1.2 MPa: fc' 29.10 (+0.07 % of 29.08), ft 1.20 (0 %), E = 0.9 young at
+    young = 28.1 GPa: 25.29 GPa against ACI's 4.7 sqrt(29.08) = 25.345 (-0.218 %); one set x 2 seeds x 2 tests = 4 runs."""
+
+    def fake_run_one(fields, runs_dir):
+        T, young = fields["tensile_strength"], fields["young"]
+        return {"fc_MPa": 24.25 * T / 1e6, "ft_MPa": T / 1e6, "E_GPa": 0.9 * young / 1e9, "wall_s": 1.0}
+
+    monkeypatch.setattr(C, "run_one", fake_run_one)
+    s = C.Setup(seeds=(1, 2), model={"confinement_factor": 2.0}, young0=28.1e9, tensile0=1.2e6, runs_dir=str(tmp_path))
+    r = C.calibrate("C25", s)
+    assert r["material"]["young"] == 28.1e9 and r["material"]["tensile_strength"] == 1.2e6
+    assert r["error_pct"]["fc"] == pytest.approx(0.069, abs=0.001) and r["error_pct"]["ft"] == pytest.approx(0, abs=1e-9)
+    assert r["error_pct"]["E"] == pytest.approx(-0.218, abs=0.001)
+    assert r["runs"] == 4 and [x["scaled"] for x in r["rounds"]] == [False] and "no scaled set" in r["method"]
 
 
 def test_validation_against_other_platens_changes_only_the_compression_runs():

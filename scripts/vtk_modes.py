@@ -58,7 +58,7 @@ def main():
     ap.add_argument("--out", default=os.path.join(REPO, "bench", "vtk_modes.json"))
     ap.add_argument("--one", type=int, help=argparse.SUPPRESS)
     ap.add_argument("--mode", help=argparse.SUPPRESS)
-    a, _ = ap.parse_known_args(sys.argv[1:])
+    a = ap.parse_args(sys.argv[1:])
     if a.one is not None:
         return one(a.one, a.mode, a.n, a.vtk, a.out)
     modes = a.modes.split(",")

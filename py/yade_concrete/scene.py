@@ -432,10 +432,12 @@ def stop_after_step():
     O.pause() from inside the loop only clears the loop's flag: O.wait() in the main thread then returns while the
     simulation thread still runs the engines after the PyRunner (the VTKRecorder), so that a script could read,
     reset or leave O in the middle of a step (tests/py/test_vtk.py). With stopAtIter the loop ends only once the
-    step is complete, so O.wait() returns after every engine of that step has run."""
+    step is complete, so O.wait() returns after every engine of that step has run. With the loop not running
+    (scene.run's step limit, from the main thread) there is nothing to stop, and no stop is left for a later O.run()."""
     from yade import O
 
-    O.stopAtIter = O.iter + 1
+    if O.running:
+        O.stopAtIter = O.iter + 1
 
 
 def stable_fraction(bond_range):

@@ -27,7 +27,7 @@ a = ap.parse_args(sys.argv[1:])
 if "yade" not in sys.modules:
     from yade_concrete import boot; boot.boot()
 from yade_concrete import params as P, scene
-from yade import O
+from yade import O, wrapper
 kw = {"strain_rate": a.strain_rate} if a.strain_rate else {}
 p = P.resolve(test="compression", n=a.n, plots=False, progress=False, calibration=P.PROVISIONAL_NAME, **kw)  # the paper's law, as docs/profile.md
 t = scene.LabTest(p, out=None, verbose=False)
@@ -45,7 +45,7 @@ if a.timing:
     ms = {e.label or e.__class__.__name__: e.execTime * 1e-6 / steps for e in O.engines}
     print(f"TIMING n {len(t.ids)} spheres, {steps} steps, {wall:.1f} s wall = {1e3 * wall / steps:.2f} ms per step; "
           f"interactions at the end {len(O.interactions)} in the loop, {O.interactions.countReal()} real; "
-          f"collider runs {[e for e in O.engines if e.__class__.__name__ == 'InsertionSortCollider'][0].numAction}")
+          f"collider runs {next(e for e in O.engines if isinstance(e, wrapper.InsertionSortCollider)).numAction}")
     for k, v in ms.items():
         print(f"  {k:28s} {v:8.3f} ms per step ({100 * v * steps / 1e3 / wall:5.1f} %)")
 else:

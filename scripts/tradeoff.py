@@ -3,11 +3,12 @@ strain rate and damping around a base point; errors against the most accurate po
 (markdown + JSON) and a Pareto plot (error against wall time).
 
     /usr/bin/python3 scripts/tradeoff.py [--tests compression,brazilian] [--seeds 1,2,3] [--out bench/tradeoff]
-    /usr/bin/python3 scripts/tradeoff.py --quasi-static [--seeds 1,2]
+    /usr/bin/python3 scripts/tradeoff.py --quasi-static [--seeds 1,2] [--n 1000,2000,4000,10000,20000]
 
 --quasi-static: instead, the quasi-static rate of each size of the size-scaling series, measured: C25 compression
-at 0.25, 0.5, 1 and 2 /s for n 1000-10000 (tradeoff.QS_RATES, SCALING_N), each rate on the same seeds; writes
-quasi_static.json (read by scripts/bench_scaling.py) and quasi_static.md into --out.
+at 0.25, 0.5, 1 and 2 /s for n 1000-20000 (tradeoff.QS_RATES, QS_N; --n runs some of them), each rate on the same
+seeds; writes quasi_static.json (read by scripts/bench_scaling.py) and quasi_static.md into --out, with every size
+whose runs are kept there.
 
 Every run is kept as one JSON in the results folder: a stopped sweep resumes where it was.
 """
@@ -28,6 +29,7 @@ def main():
     ap.add_argument("--table-only", action="store_true", help="no runs: the table and plot from the runs kept so far")
     ap.add_argument("--reverse", action="store_true", help="run the points most expensive first (a second sweep process on the same folder)")
     ap.add_argument("--quasi-static", action="store_true", help="the quasi-static rate of each size (see above)")
+    ap.add_argument("--n", help="--quasi-static: the sizes to run (default: all of tradeoff.QS_N)")
     a = ap.parse_args()
     from yade_concrete import boot
 
@@ -109,8 +111,14 @@ def collect(a, pts, tradeoff, describe):
 
 def quasi_static(a, tradeoff, output):
     seeds = tuple(int(s) for s in a.seeds.split(","))
-    recs = collect(a, tradeoff.qs_points(seeds), tradeoff, lambda test, fields, seed, r: f"n {fields['n']} rate {fields['strain_rate']} seed {seed}: "
+    sizes = tradeoff.QS_N if a.n is None else [int(n) for n in a.n.split(",")]
+    unknown = sorted(set(sizes) - set(tradeoff.QS_N))
+    if unknown:
+        sys.exit(f"tradeoff.py: error: --n {','.join(map(str, unknown))}: not a size of the quasi-static study (tradeoff.QS_N: {tradeoff.QS_N})")
+    recs = collect(a, tradeoff.qs_points(seeds, sizes), tradeoff, lambda test, fields, seed, r: f"n {fields['n']} rate {fields['strain_rate']} seed {seed}: "
                    f"fc {r['fc_MPa']:.3f} {r['steps']} steps {r['wall_s']:.1f} s")
+    # the table: every size whose runs are kept, not only those run now
+    recs += collect(argparse.Namespace(**dict(vars(a), table_only=True)), [p for p in tradeoff.qs_points(seeds) if p[1]["n"] not in sizes], tradeoff, None)
     qs = tradeoff.quasi_static(recs)
     output.write_json(os.path.join(a.out, "quasi_static.json"), {str(n): v for n, v in qs.items()})
     lines = [f"`/usr/bin/python3 scripts/tradeoff.py --quasi-static --seeds {a.seeds}`: {a.grade} compression (the provisional set), "

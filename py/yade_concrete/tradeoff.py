@@ -47,20 +47,22 @@ SCALING_N = [1000, 2000, 4000, 10000]
 # within QS_TOL_PCT (the balanced preset's tolerance) of the slowest rate's, as means over the seeds
 QS_RATES = [0.25, 0.5, 1.0, 2.0]
 QS_TOL_PCT = 2.0
+# its sizes: the scaling series and one above the cache transition (bench/README.md, session 10)
+QS_N = SCALING_N + [20000]
 
 
-def qs_points(seeds=(1, 2)):
-    """(test, fields, seed) of the quasi-static-rate study, cheapest first (n 10,000 at 0.25/s last)."""
-    return sorted((("compression", dict(BASE, n=n, strain_rate=r), s) for n in SCALING_N for r in QS_RATES for s in seeds), key=cost_estimate)
+def qs_points(seeds=(1, 2), sizes=QS_N):
+    """(test, fields, seed) of the quasi-static-rate study, cheapest first (the largest size at 0.25/s last)."""
+    return sorted((("compression", dict(BASE, n=n, strain_rate=r), s) for n in sizes for r in QS_RATES for s in seeds), key=cost_estimate)
 
 
-def quasi_static(recs, tol_pct=QS_TOL_PCT):
+def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N):
     """{n: {"seeds", "rates": {rate: {"fc_MPa", "diff_pct", "steps", "wall_s"}}, "rate"}} from the study's runs.
     Means are over the seeds run at every rate of that size (paired: the same packings), diff_pct against the slowest
     rate; "rate" is q(n), or None while a rate up to the first one out of the tolerance is missing (a size without its
     slowest rate is left out)."""
     out = {}
-    for n in SCALING_N:
+    for n in sizes:
         rs = [r for r in recs if r["test"] == "compression" and r["fields"] == dict(BASE, n=n, strain_rate=r["fields"]["strain_rate"])
               and r["fields"]["strain_rate"] in QS_RATES and r.get("fc_MPa")]
         rates = sorted({r["fields"]["strain_rate"] for r in rs})

@@ -14,7 +14,8 @@ that a slow spell of the shared host hits all of them. The rate r(N):
   slowest's at that size; a factor-2 grid, so its exponent moves in jumps).
 The run's own `wall_s` (summary.json: the loading, without building the packing) is taken, its median over the
 repeats, and the exponent is the least-squares slope of log(wall) on log(particles); the same for steps and for
-the time per step.
+the time per step. The JSON is written after every run ("complete": false until the last one), so a stopped
+benchmark keeps the runs it made.
 """
 
 import argparse
@@ -115,10 +116,18 @@ def main():
                 r = run(n, j, rates[n], a.seed)
                 runs.append(r)
                 print(f"repeat {rep + 1}: n {n} -j{j}: {r['n_particles']} spheres, {r['steps']} steps, {r['wall_s']:.1f} s", flush=True)
+                # written after every run: a stopped benchmark keeps the runs it made ("complete": false)
+                save(a, runs, complete=len(runs) == a.repeats * len(ns) * len(js))
+    print(table(*summarize(runs)))
+
+
+def save(a, runs, complete):
     rows, exps = summarize(runs)
-    with open(a.out, "w") as f:
-        json.dump({"command": " ".join(["scripts/bench_scaling.py"] + sys.argv[1:]), "rates": a.rates, "runs": runs, "rows": rows, "exponents": exps}, f, indent=1)
-    print(table(rows, exps))
+    tmp = a.out + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump({"command": " ".join(["scripts/bench_scaling.py"] + sys.argv[1:]), "rates": a.rates, "complete": complete, "runs": runs,
+                   "rows": rows, "exponents": exps}, f, indent=1)
+    os.replace(tmp, a.out)
 
 
 if __name__ == "__main__":

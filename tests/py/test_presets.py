@@ -111,3 +111,20 @@ def test_scaling_bench_measured_rates_missing_file_is_named(tmp_path):
     p = tmp_path / "qs.json"
     p.write_text('{"2000": {"rate": 1.0}, "10000": {"rate": 0.5}}')
     assert m.measured_rates(str(p)) == {2000: 1.0, 10000: 0.5}
+
+
+def test_scaling_bench_keeps_its_runs_after_every_run(tmp_path):
+    # a stopped benchmark keeps what it measured: the file written after two of four runs holds them, marked
+    # incomplete, with the exponent of their own sizes (wall 1 s at n 1000, 16 s at n 8000: 8^(4/3) = 16)
+    import argparse
+    import json
+
+    m = _bench_scaling()
+    out = tmp_path / "scaling.json"
+    a = argparse.Namespace(out=str(out), rates="measured", repeats=1)
+    runs = [{"n": n, "threads": 1, "n_particles": n, "steps": 10, "wall_s": w, "fc_MPa": 30.0, "strain_rate": 0.5} for n, w in ((1000, 1.0), (8000, 16.0))]
+    m.save(a, runs, complete=False)
+    d = json.loads(out.read_text())
+    assert d["complete"] is False and len(d["runs"]) == 2
+    assert d["exponents"]["1"]["wall_s"] == pytest.approx(4 / 3)
+    assert not (tmp_path / "scaling.json.tmp").exists()

@@ -111,10 +111,11 @@ def collect(a, pts, tradeoff, describe):
 
 def quasi_static(a, tradeoff, output):
     seeds = tuple(int(s) for s in a.seeds.split(","))
-    sizes = tradeoff.QS_N if a.n is None else [int(n) for n in a.n.split(",")]
-    unknown = sorted(set(sizes) - set(tradeoff.QS_N))
+    given = tradeoff.QS_N if a.n is None else a.n.split(",")
+    unknown = [str(n) for n in given if str(n).strip() not in map(str, tradeoff.QS_N)]
     if unknown:
-        sys.exit(f"tradeoff.py: error: --n {','.join(map(str, unknown))}: not a size of the quasi-static study (tradeoff.QS_N: {tradeoff.QS_N})")
+        sys.exit(f"tradeoff.py: error: --n {','.join(unknown)}: not a size of the quasi-static study (tradeoff.QS_N: {tradeoff.QS_N})")
+    sizes = [int(n) for n in given]
     recs = collect(a, tradeoff.qs_points(seeds, sizes), tradeoff, lambda test, fields, seed, r: f"n {fields['n']} rate {fields['strain_rate']} seed {seed}: "
                    f"fc {r['fc_MPa']:.3f} {r['steps']} steps {r['wall_s']:.1f} s")
     # the table: every size whose runs are kept, not only those run now

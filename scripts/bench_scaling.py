@@ -31,6 +31,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, "py"))
 from yade_concrete.tradeoff import scaling_rate as rate  # noqa: E402  (rate0 at n 2000, scaled as n^(-1/3))
+from yade_concrete.output import write_atomic  # noqa: E402
 
 
 def measured_rates(path=os.path.join(REPO, "bench", "tradeoff", "quasi_static.json")):
@@ -123,11 +124,8 @@ def main():
 
 def save(a, runs, complete):
     rows, exps = summarize(runs)
-    tmp = a.out + ".tmp"
-    with open(tmp, "w") as f:
-        json.dump({"command": " ".join(["scripts/bench_scaling.py"] + sys.argv[1:]), "rates": a.rates, "complete": complete, "runs": runs,
-                   "rows": rows, "exponents": exps}, f, indent=1)
-    os.replace(tmp, a.out)
+    write_atomic(a.out, json.dumps({"command": " ".join(["scripts/bench_scaling.py"] + sys.argv[1:]), "rates": a.rates, "complete": complete,
+                                    "runs": runs, "rows": rows, "exponents": exps}, indent=1))
 
 
 if __name__ == "__main__":

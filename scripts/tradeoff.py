@@ -3,12 +3,13 @@ strain rate and damping around a base point; errors against the most accurate po
 (markdown + JSON) and a Pareto plot (error against wall time).
 
     /usr/bin/python3 scripts/tradeoff.py [--tests compression,brazilian] [--seeds 1,2,3] [--out bench/tradeoff]
-    /usr/bin/python3 scripts/tradeoff.py --quasi-static [--seeds 1,2] [--n 1000,2000,4000,10000,20000]
+    /usr/bin/python3 scripts/tradeoff.py --quasi-static [--tests compression] [--seeds 1,2] [--n 1000,2000,4000,10000,20000]
 
---quasi-static: instead, the quasi-static rate of each size of the size-scaling series, measured: C25 compression
-at 0.25, 0.5, 1 and 2 /s for n 1000-20000 (tradeoff.QS_RATES, QS_N; --n runs some of them), each rate on the same
-seeds; writes quasi_static.json (read by scripts/bench_scaling.py) and quasi_static.md into --out, with every size
-whose runs are kept there.
+--quasi-static: instead, the quasi-static rate of each size of the size-scaling series, measured: the C25 test
+(compression unless --tests says otherwise) at 0.25, 0.5, 1 and 2 /s for n 1000-20000 (tradeoff.QS_RATES, QS_N; --n
+runs some of them), each rate on the same seeds; writes quasi_static.json (compression; read by
+scripts/bench_scaling.py) or quasi_static_<test>.json, and the same .md, into --out, with every size whose runs are
+kept there and the exponent of the rate against n (params.QS_RATE_EXPONENT holds them).
 
 Every run is kept as one JSON in the results folder: a stopped sweep resumes where it was.
 """
@@ -22,7 +23,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--tests", default="compression,brazilian")
+    ap.add_argument("--tests", help="default compression,brazilian (the sweep), compression (--quasi-static)")
     ap.add_argument("--seeds", default="1,2,3")
     ap.add_argument("--grade", default="C25")
     ap.add_argument("--out", default="bench/tradeoff")
@@ -38,7 +39,7 @@ def main():
 
     if a.quasi_static:
         return quasi_static(a, tradeoff, output)
-    pts = tradeoff.points(tuple(a.tests.split(",")), tuple(int(s) for s in a.seeds.split(",")))
+    pts = tradeoff.points(tuple((a.tests or "compression,brazilian").split(",")), tuple(int(s) for s in a.seeds.split(",")))
     recs = collect(a, pts, tradeoff, lambda test, fields, seed, r: f"{test} {fields} seed {seed}: fc {r.get('fc_MPa')} ft {r.get('ft_MPa')} "
                    f"E {r.get('E_GPa')} {r['wall_s']:.1f} s")
     rows = tradeoff.table(recs)
@@ -115,24 +116,37 @@ def quasi_static(a, tradeoff, output):
     unknown = [str(n) for n in given if str(n).strip() not in map(str, tradeoff.QS_N)]
     if unknown:
         sys.exit(f"tradeoff.py: error: --n {','.join(unknown)}: not a size of the quasi-static study (tradeoff.QS_N: {tradeoff.QS_N})")
+    tests = (a.tests or "compression").split(",")
+    bad = [t for t in tests if t not in tradeoff.KEYS]
+    if bad:
+        sys.exit(f"tradeoff.py: error: --tests {','.join(bad)}: not a test (known: {', '.join(tradeoff.KEYS)})")
     sizes = [int(n) for n in given]
-    recs = collect(a, tradeoff.qs_points(seeds, sizes), tradeoff, lambda test, fields, seed, r: f"n {fields['n']} rate {fields['strain_rate']} seed {seed}: "
-                   f"fc {r['fc_MPa']:.3f} {r['steps']} steps {r['wall_s']:.1f} s")
-    # the table: every size whose runs are kept, not only those run now
-    recs += collect(argparse.Namespace(**dict(vars(a), table_only=True)), [p for p in tradeoff.qs_points(seeds) if p[1]["n"] not in sizes], tradeoff, None)
-    qs = tradeoff.quasi_static(recs)
-    output.write_json(os.path.join(a.out, "quasi_static.json"), {str(n): v for n, v in qs.items()})
-    lines = [f"`/usr/bin/python3 scripts/tradeoff.py --quasi-static --seeds {a.seeds}`: {a.grade} compression (the provisional set), "
-             f"damping {tradeoff.BASE['damping']}, dt_safety {tradeoff.BASE['dt_safety']}; fc' is the mean over the seeds, its change against "
-             f"the slowest rate in %. The quasi-static rate is the fastest one within {tradeoff.QS_TOL_PCT:g} % (with every slower one).", "",
-             "| n | seeds | " + " | ".join(f"{v:g}/s: fc' MPa (change %), steps" for v in tradeoff.QS_RATES) + " | quasi-static rate |",
-             "|---|---|" + "---|" * len(tradeoff.QS_RATES) + "---|"]
-    for n, v in qs.items():
-        cells = [f"{v['rates'][r]['fc_MPa']:.2f} ({v['rates'][r]['diff_pct']:+.1f}), {v['rates'][r]['steps']:.0f}" if r in v["rates"] else "-"
-                 for r in tradeoff.QS_RATES]
-        lines.append(f"| {n} | {','.join(map(str, v['seeds']))} | " + " | ".join(cells) + f" | {'-' if v['rate'] is None else format(v['rate'], 'g') + '/s'} |")
-    output.write_atomic(os.path.join(a.out, "quasi_static.md"), "\n".join(lines) + "\n")
-    print("\n".join(lines))
+    for test in tests:
+        k_s = tradeoff.KEYS[test][0]
+        recs = collect(a, tradeoff.qs_points(seeds, sizes, test), tradeoff, lambda test, fields, seed, r: f"{test} n {fields['n']} rate {fields['strain_rate']} "
+                       f"seed {seed}: {k_s} {r[k_s]:.3f} {r['steps']} steps {r['wall_s']:.1f} s")
+        # the table: every size whose runs are kept, not only those run now
+        recs += collect(argparse.Namespace(**dict(vars(a), table_only=True)), [p for p in tradeoff.qs_points(seeds, test=test) if p[1]["n"] not in sizes],
+                        tradeoff, None)
+        qs = tradeoff.quasi_static(recs, test=test)
+        name = "quasi_static" + ("" if test == "compression" else f"_{test}")
+        output.write_json(os.path.join(a.out, name + ".json"), {str(n): v for n, v in qs.items()})
+        what = {"compression": "fc'", "brazilian": "ft"}[test]
+        lines = [f"`/usr/bin/python3 scripts/tradeoff.py --quasi-static --tests {test} --seeds {a.seeds}`: {a.grade} {test} (the provisional set), "
+                 f"damping {tradeoff.BASE['damping']}, dt_safety {tradeoff.BASE['dt_safety']}; {what} is the mean over the seeds, its change against "
+                 f"the slowest rate in %. The quasi-static rate is the fastest one within {tradeoff.QS_TOL_PCT:g} % (with every slower one).", "",
+                 "| n | seeds | " + " | ".join(f"{v:g}/s: {what} MPa (change %), steps" for v in tradeoff.QS_RATES) + " | quasi-static rate |",
+                 "|---|---|" + "---|" * len(tradeoff.QS_RATES) + "---|"]
+        for n, v in qs.items():
+            cells = [f"{v['rates'][r][k_s]:.2f} ({v['rates'][r]['diff_pct']:+.1f}), {v['rates'][r]['steps']:.0f}" if r in v["rates"] else "-"
+                     for r in tradeoff.QS_RATES]
+            lines.append(f"| {n} | {','.join(map(str, v['seeds']))} | " + " | ".join(cells) + f" | {'-' if v['rate'] is None else format(v['rate'], 'g') + '/s'} |")
+        b = tradeoff.qs_rate_exponent(qs)
+        if b is not None:
+            lines.append(f"\nThe quasi-static rate against the particle count (least squares in log-log over n {sorted(n for n in qs if qs[n]['rate'])}): "
+                         f"rate ~ n^{b:.3f}")
+        output.write_atomic(os.path.join(a.out, name + ".md"), "\n".join(lines) + "\n")
+        print("\n".join(lines))
 
 
 if __name__ == "__main__":

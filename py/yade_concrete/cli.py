@@ -91,6 +91,7 @@ def main(test, argv=None):
         return mpi.main(test, p, out, mpi_workers, max_steps)
     t = scene.LabTest(p, out=out)
     print(f"[yade-concrete] {test} {p.grade} law={p.law}: {len(t.ids)} spheres, D={t.D*1e3:.1f} mm H={t.H*1e3:.1f} mm, "
-          f"porosity {t.pk['porosity']:.3f}, bonds/sphere {t.coordination:.2f}, output {out}", flush=True)
+          f"porosity {t.pk['porosity']:.3f}, bonds/sphere {t.coordination:.2f}, strain rate {p.strain_rate:g}/s"
+          f"{'' if p.strain_rate_source is None else ' (' + p.strain_rate_source + ')'}, output {out}", flush=True)
     res = scene.run(t, max_steps)
     return res

@@ -87,6 +87,25 @@ PRESETS = {
 }
 DEFAULT_PRESET = "balanced"
 
+# The quasi-static rate against the specimen's size, measured (issue 7): q(n), the fastest of 0.25-2 /s whose strength
+# is within 2 % of the slowest rate's, falls as n^QS_RATE_EXPONENT (least squares in log-log over n 1000-20000 of
+# `/usr/bin/python3 scripts/tradeoff.py --quasi-static --tests <test> --seeds 1,2`, bench/tradeoff/quasi_static*.md):
+# compression faster than the transit time's 1/D ~ n^(-1/3), splitting about as fast. A preset's rate was measured at
+# its own n: a larger specimen (--n, --diameter, a calibration's n, the lab preset) run without --strain-rate gets that
+# rate times (n / preset's n)^exponent, the same rate error at its size (the balanced 1/s unscaled is +5.3 % on fc' and
+# +4.8 % on ft at n 10000). A smaller one keeps the preset's rate: slower than it needs, never faster than measured.
+# Beyond n 20000 the exponent is extrapolated.
+QS_RATE_EXPONENT = {"compression": -0.452, "brazilian": -0.358}
+RATE_BASIS_PRESET = "balanced"  # the rate a preset without one (lab) scales
+
+
+def size_scaled_rate(rate, n_basis, n, test):
+    """The strain rate of a specimen of n particles at the rate error that `rate` has at n_basis particles
+    (QS_RATE_EXPONENT; 3 significant digits); `rate` itself for n <= n_basis."""
+    if n <= n_basis:
+        return rate
+    return float(f"{rate * (n / n_basis) ** QS_RATE_EXPONENT[test]:.3g}")
+
 
 def preset_fields(name, test):
     """The fields a preset sets for a test (a copy); ParamError for an unknown preset or test."""
@@ -183,6 +202,7 @@ class Params:
     end_cap: float = 0.0  # capped ends (issue 10): bonds between spheres whose centres lie within end_cap x radius of a platen face never break (0: off)
     # loading
     strain_rate: float = 0.5  # 1/s: platen closing speed / (H or D)
+    strain_rate_source: str = None  # set by resolve when no strain_rate is given: the preset's rate, or its size-scaled one (size_scaled_rate)
     damping: float = 0.4  # NewtonIntegrator.damping = alpha of the paper's eq. (9)
     dt_safety: float = 0.8  # dt = dt_safety * stable_fraction(bond_range) * PWaveTimeStep (scene.py)
     platen_young: float = 200e9
@@ -287,7 +307,20 @@ def resolve(**kw):
     if p.strain_limit is None:
         p.strain_limit = 0.01 if p.test == "compression" else 0.004
     _validate(p)
+    if kw.get("strain_rate") is None:
+        _size_rate(p, preset or DEFAULT_PRESET)
     return p
+
+
+def _size_rate(p, name):
+    """p.strain_rate from the preset `name` scaled to p's size (size_scaled_rate); records where it came from."""
+    pf = PRESETS[name][p.test]
+    if "strain_rate" not in pf or "n" not in pf:
+        name, pf = RATE_BASIS_PRESET, PRESETS[RATE_BASIS_PRESET][p.test]
+    n = estimate_n(p)
+    p.strain_rate = size_scaled_rate(pf["strain_rate"], pf["n"], n, p.test)
+    p.strain_rate_source = (f"the {name} preset's {pf['strain_rate']:g}/s at n {pf['n']}" if n <= pf["n"] else
+                            f"the {name} preset's {pf['strain_rate']:g}/s at n {pf['n']} scaled to n {n} by (n/{pf['n']})^{QS_RATE_EXPONENT[p.test]:g}")
 
 
 def _positive(p, names, allow_zero=False):

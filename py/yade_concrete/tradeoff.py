@@ -51,20 +51,21 @@ QS_TOL_PCT = 2.0
 QS_N = SCALING_N + [20000]
 
 
-def qs_points(seeds=(1, 2), sizes=QS_N):
+def qs_points(seeds=(1, 2), sizes=QS_N, test="compression"):
     """(test, fields, seed) of the quasi-static-rate study, cheapest first (the largest size at 0.25/s last)."""
-    return sorted((("compression", dict(BASE, n=n, strain_rate=r), s) for n in sizes for r in QS_RATES for s in seeds), key=cost_estimate)
+    return sorted(((test, dict(BASE, n=n, strain_rate=r), s) for n in sizes for r in QS_RATES for s in seeds), key=cost_estimate)
 
 
-def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N):
-    """{n: {"seeds", "rates": {rate: {"fc_MPa", "diff_pct", "steps", "wall_s"}}, "rate"}} from the study's runs.
-    Means are over the seeds run at every rate of that size (paired: the same packings), diff_pct against the slowest
-    rate; "rate" is q(n), or None while a rate up to the first one out of the tolerance is missing (a size without its
-    slowest rate is left out)."""
+def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression"):
+    """{n: {"seeds", "rates": {rate: {<strength>, "diff_pct", "steps", "wall_s"}}, "rate"}} from the study's runs of
+    `test`; its strength is KEYS[test][0] (fc_MPa, ft_MPa). Means are over the seeds run at every rate of that size
+    (paired: the same packings), diff_pct against the slowest rate; "rate" is q(n), or None while a rate up to the first
+    one out of the tolerance is missing (a size without its slowest rate is left out)."""
+    k_s = KEYS[test][0]
     out = {}
     for n in sizes:
-        rs = [r for r in recs if r["test"] == "compression" and r["fields"] == dict(BASE, n=n, strain_rate=r["fields"]["strain_rate"])
-              and r["fields"]["strain_rate"] in QS_RATES and r.get("fc_MPa")]
+        rs = [r for r in recs if r["test"] == test and r["fields"] == dict(BASE, n=n, strain_rate=r["fields"]["strain_rate"])
+              and r["fields"]["strain_rate"] in QS_RATES and r.get(k_s)]
         rates = sorted({r["fields"]["strain_rate"] for r in rs})
         if not rates or rates[0] != QS_RATES[0]:
             continue
@@ -74,9 +75,9 @@ def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N):
         row = {}
         for v in rates:
             sel = [r for r in rs if r["fields"]["strain_rate"] == v and r["seed"] in seeds]
-            row[v] = {k: statistics.mean(r[k] for r in sel) for k in ("fc_MPa", "steps", "wall_s")}
+            row[v] = {k: statistics.mean(r[k] for r in sel) for k in (k_s, "steps", "wall_s")}
         for v in rates:
-            row[v]["diff_pct"] = 100 * (row[v]["fc_MPa"] / row[rates[0]]["fc_MPa"] - 1)
+            row[v]["diff_pct"] = 100 * (row[v][k_s] / row[rates[0]][k_s] - 1)
         q = rates[0]
         for v in QS_RATES:
             if v not in row:  # a rate not run yet: no answer (it might fail the tolerance)
@@ -87,6 +88,17 @@ def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N):
             q = v
         out[n] = {"seeds": seeds, "rates": row, "rate": q}
     return out
+
+
+def qs_rate_exponent(qs):
+    """Least-squares slope of log q(n) against log n over the sizes of quasi_static(...) that have q(n): the
+    quasi-static rate ~ n^slope (params.QS_RATE_EXPONENT); None below two sizes."""
+    pts = [(math.log(n), math.log(v["rate"])) for n, v in qs.items() if v["rate"]]
+    if len(pts) < 2:
+        return None
+    x, y = zip(*pts)
+    mx, my = sum(x) / len(x), sum(y) / len(y)
+    return sum((a - mx) * (b - my) for a, b in zip(x, y)) / sum((a - mx) ** 2 for a in x)
 
 
 def scaling_rate(n, rate0=BASE["strain_rate"]):

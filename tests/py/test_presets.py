@@ -78,6 +78,51 @@ def test_scaling_bench_exponents_of_hand_made_power_laws():
     assert exps[1]["ms_per_step"] == pytest.approx(exps[1]["wall_s"] - 1 / 3)
 
 
+def test_a_larger_specimen_gets_the_preset_rate_scaled_by_the_measured_exponent():
+    # balanced: 1/s at n 2000; at n 10000 1/s was +5.3 % on fc' (bench/tradeoff/quasi_static.md), the rule gives
+    # 5^-0.452 = exp(-0.452 ln 5) = 0.4831 /s; accurate (0.25/s at n 4000) at n 10000: 0.25 * 2.5^-0.452 = 0.1652 /s
+    assert P.QS_RATE_EXPONENT["compression"] == -0.452
+    p = P.resolve(test="compression", n=10000)
+    assert p.strain_rate == 0.483 and "scaled to n 10000" in p.strain_rate_source
+    assert P.resolve(test="compression", preset="accurate", n=10000).strain_rate == 0.165
+    # splitting: its own exponent (bench/tradeoff/quasi_static_brazilian.md), 5^-0.358 = 0.5620 /s
+    assert P.QS_RATE_EXPONENT["brazilian"] == -0.358
+    assert P.resolve(test="brazilian", n=10000).strain_rate == 0.562
+    # the lab cylinder: 0.6 (pi/4) D^2 (2D) / (4/3 pi R^3) = 0.225 * 75^3 = 94,922 spheres; (94922 / 2000)^-0.452 = 0.1747
+    assert P.resolve(test="compression", preset="lab").strain_rate == 0.175
+
+
+def test_a_smaller_specimen_and_an_explicit_rate_keep_their_rate():
+    assert P.resolve(test="compression", n=1000).strain_rate == 1.0  # never faster than measured at the preset's n
+    assert P.resolve(test="brazilian", preset="fast", n=500).strain_rate == 2.0
+    p = P.resolve(test="compression", n=10000, strain_rate=0.7)
+    assert p.strain_rate == 0.7 and p.strain_rate_source is None
+
+
+def test_quasi_static_rate_exponent_is_the_log_log_slope():
+    from yade_concrete import tradeoff as T
+
+    # q halves from n 1000 to n 8000: slope ln(1/2) / ln 8 = -1/3; a size without q(n) is left out
+    qs = {1000: {"rate": 1.0}, 8000: {"rate": 0.5}, 20000: {"rate": None}}
+    assert T.qs_rate_exponent(qs) == pytest.approx(-1 / 3)
+    assert T.qs_rate_exponent({1000: {"rate": 1.0}}) is None
+
+
+@pytest.mark.parametrize("test", P.TESTS)
+def test_the_rate_exponent_is_the_one_measured(test):
+    # params.QS_RATE_EXPONENT holds the fit of the kept study (scripts/tradeoff.py --quasi-static --tests <test>)
+    import json
+    import os
+
+    from yade_concrete import tradeoff as T
+
+    name = "quasi_static" + ("" if test == "compression" else f"_{test}")
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "bench", "tradeoff", name + ".json")
+    with open(path) as f:
+        qs = {int(n): v for n, v in json.load(f).items()}
+    assert P.QS_RATE_EXPONENT[test] == pytest.approx(T.qs_rate_exponent(qs), abs=5e-4)
+
+
 def _qs_rec(n, rate, seed, fc):
     from yade_concrete import tradeoff as T
 

@@ -129,7 +129,7 @@ def quasi_static(a, tradeoff, output):
         recs += collect(argparse.Namespace(**dict(vars(a), table_only=True)), [p for p in tradeoff.qs_points(seeds, test=test) if p[1]["n"] not in sizes],
                         tradeoff, None)
         qs = tradeoff.quasi_static(recs, test=test)
-        name = "quasi_static" + ("" if test == "compression" else f"_{test}")
+        name = tradeoff.qs_name(test)
         output.write_json(os.path.join(a.out, name + ".json"), {str(n): v for n, v in qs.items()})
         what = {"compression": "fc'", "brazilian": "ft"}[test]
         lines = [f"`/usr/bin/python3 scripts/tradeoff.py --quasi-static --tests {test} --seeds {a.seeds}`: {a.grade} {test} (the provisional set), "

@@ -83,8 +83,11 @@ class Setup:
     platen_friction: float = None  # compression platens [deg] (None: Params' default, 30, and not in the run keys); splitting unchanged
 
     def fields(self, test, seed, young, tensile, shape_value=None):
-        # the loading of the balanced preset, pinned in the fields (and so in the run keys of calibration/runs/)
-        loading = {k: v for k, v in P.preset_fields("balanced", test).items() if k != "n"}
+        # the loading of the balanced preset, pinned in the fields (and so in the run keys of calibration/runs/), its
+        # rate scaled to n as a run of the calibrated grade at n will be (params.size_scaled_rate; n 2000: unchanged)
+        pf = P.preset_fields("balanced", test)
+        loading = {k: v for k, v in pf.items() if k != "n"}
+        loading["strain_rate"] = P.size_scaled_rate(pf["strain_rate"], pf["n"], self.n, test)
         f = dict(test=test, grade="C25", n=self.n, seed=seed, young=young, tensile_strength=tensile,
                  cohesion=self.cohesion_over_tensile * tensile, **loading, **P.for_test(self.model, test))
         if self.shape:

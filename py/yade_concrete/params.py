@@ -307,7 +307,7 @@ def resolve(**kw):
     if p.strain_limit is None:
         p.strain_limit = 0.01 if p.test == "compression" else 0.004
     _validate(p)
-    if kw.get("strain_rate") is None:
+    if kw.get("strain_rate") is None and not (cal and "strain_rate" in cal["model"]):
         _size_rate(p, preset or DEFAULT_PRESET)
     return p
 

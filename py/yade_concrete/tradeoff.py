@@ -90,6 +90,11 @@ def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression"):
     return out
 
 
+def qs_name(test):
+    """The study's file name in bench/tradeoff/ (without .json / .md): quasi_static (compression), quasi_static_<test>."""
+    return "quasi_static" + ("" if test == "compression" else f"_{test}")
+
+
 def qs_rate_exponent(qs):
     """Least-squares slope of log q(n) against log n over the sizes of quasi_static(...) that have q(n): the
     quasi-static rate ~ n^slope (params.QS_RATE_EXPONENT); None below two sizes."""

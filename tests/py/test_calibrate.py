@@ -2,6 +2,7 @@
 import pytest
 
 from yade_concrete import calibrate as C
+from yade_concrete import params as P
 
 
 def test_scaling_hits_both_targets_when_the_ratio_is_right():
@@ -181,6 +182,15 @@ def test_validation_against_other_platens_changes_only_the_compression_runs():
     assert "platen_friction" not in c and c0 == dict(c, platen_friction=0.0)
     assert b0 == b and C.run_key(b0) == C.run_key(b) and "end_cap" not in b
     assert C.validation_key() == "validation" and C.validation_key(0.0) == "validation_platen_friction_0"
+
+
+def test_a_calibration_loads_at_the_rate_its_grade_will_run_at():
+    """At the balanced preset's n 2000 the calibration keeps its 1/s (the run keys of calibration/runs/ stay valid);
+    at n 10000 it loads at 0.483/s = 5^-0.452, the rate a run of the calibrated grade at its n 10000 gets."""
+    assert C.Setup().fields("compression", 1, 27e9, 3.8e6)["strain_rate"] == 1.0
+    big = C.Setup(n=10000)
+    assert big.fields("compression", 1, 27e9, 3.8e6)["strain_rate"] == 0.483
+    assert big.fields("compression", 1, 27e9, 3.8e6)["strain_rate"] == P.resolve(test="compression", n=10000).strain_rate
 
 
 def test_kept_run_finds_the_calibrations_runs_and_names_the_command_for_a_missing_one():

@@ -116,8 +116,7 @@ def test_the_rate_exponent_is_the_one_measured(test):
 
     from yade_concrete import tradeoff as T
 
-    name = "quasi_static" + ("" if test == "compression" else f"_{test}")
-    path = os.path.join(os.path.dirname(__file__), "..", "..", "bench", "tradeoff", name + ".json")
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "bench", "tradeoff", T.qs_name(test) + ".json")
     with open(path) as f:
         qs = {int(n): v for n, v in json.load(f).items()}
     assert P.QS_RATE_EXPONENT[test] == pytest.approx(T.qs_rate_exponent(qs), abs=5e-4)

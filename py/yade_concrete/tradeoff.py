@@ -98,12 +98,13 @@ def qs_name(test):
 def qs_rate_exponent(qs):
     """Least-squares slope of log q(n) against log n over the sizes of quasi_static(...) that have q(n): the
     quasi-static rate ~ n^slope (params.QS_RATE_EXPONENT); None below two sizes."""
-    pts = [(math.log(n), math.log(v["rate"])) for n, v in qs.items() if v["rate"]]
+    import numpy as np
+
+    pts = [(n, v["rate"]) for n, v in qs.items() if v["rate"]]
     if len(pts) < 2:
         return None
-    x, y = zip(*pts)
-    mx, my = sum(x) / len(x), sum(y) / len(y)
-    return sum((a - mx) * (b - my) for a, b in zip(x, y)) / sum((a - mx) ** 2 for a in x)
+    n, q = np.array(pts, float).T
+    return float(np.polyfit(np.log(n), np.log(q), 1)[0])
 
 
 def scaling_rate(n, rate0=BASE["strain_rate"]):

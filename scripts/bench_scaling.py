@@ -1,6 +1,6 @@
 """Wall time of the C25 compression scene against particle count, at the quasi-static rate of each size (issue 7).
 
-/usr/bin/python3 scripts/bench_scaling.py [--n 1000,2000,4000,10000] [--threads 1,2] [--repeats 2] [--rates transit|measured]
+/usr/bin/python3 scripts/bench_scaling.py [--n 1000,2000,4000,10000] [--threads 1,2] [--repeats 2] [--rates transit|measured|fitted]
     [--out bench/scaling.json]
 
 Each run is the user's command, `build/yade-concrete -jJ -n -x scripts/compression.py --calibration provisional
@@ -11,7 +11,9 @@ that a slow spell of the shared host hits all of them. The rate r(N):
   --quasi-static measured that the rate effect grows with size at least that fast (bench/README.md);
 - `measured`: the quasi-static rate of each size as measured by `scripts/tradeoff.py --quasi-static`
   (bench/tradeoff/quasi_static.json: the fastest rate of 0.25, 0.5, 1, 2 /s whose fc' is within 2 % of the
-  slowest's at that size; a factor-2 grid, so its exponent moves in jumps).
+  slowest's at that size, 0.125/s at 10,000-20,000 spheres; a factor-2 grid, so its exponent moves in jumps);
+- `fitted`: the same rule read off the fit of each size's rate effect (quasi_static.json's "fit_rate",
+  tradeoff.qs_fit_rate: where the fitted fc' is 2 % above its value at the slowest rate), to 3 significant digits.
 The run's own `wall_s` (summary.json: the loading, without building the packing) is taken, its median over the
 repeats, and the exponent is the least-squares slope of log(wall) on log(particles); the same for steps and for
 the time per step. The JSON is written after every run ("complete": false until the last one), so a stopped
@@ -34,12 +36,13 @@ from yade_concrete.tradeoff import scaling_rate as rate  # noqa: E402  (rate0 at
 from yade_concrete.output import write_atomic  # noqa: E402
 
 
-def measured_rates(path=os.path.join(REPO, "bench", "tradeoff", "quasi_static.json")):
-    """{n: quasi-static rate} from scripts/tradeoff.py --quasi-static."""
+def measured_rates(path=os.path.join(REPO, "bench", "tradeoff", "quasi_static.json"), key="rate"):
+    """{n: quasi-static rate} from scripts/tradeoff.py --quasi-static (key "rate": the rates run; "fit_rate": read off
+    the fit, to 3 significant digits)."""
     if not os.path.isfile(path):
         sys.exit(f"bench_scaling.py: error: no {path}: measure the rates first (/usr/bin/python3 scripts/tradeoff.py --quasi-static --seeds 1,2), or use --rates transit")
     with open(path) as f:
-        return {int(n): v["rate"] for n, v in json.load(f).items() if v.get("rate")}
+        return {int(n): v[key] if key == "rate" else float(f"{v[key]:.3g}") for n, v in json.load(f).items() if v.get(key)}
 
 
 def run(n, threads, strain_rate, seed):
@@ -96,17 +99,17 @@ def main():
     ap.add_argument("--n", default="1000,2000,4000,10000")
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--repeats", type=int, default=2)
-    ap.add_argument("--rates", choices=("measured", "transit"), default="transit", help="r(N): see above (default transit)")
+    ap.add_argument("--rates", choices=("measured", "fitted", "transit"), default="transit", help="r(N): see above (default transit)")
     ap.add_argument("--rate0", type=float, default=1.0, help="--rates transit: the strain rate at n 2000 (default 1/s, the balanced preset)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", default=os.path.join(REPO, "bench", "scaling.json"))
     a = ap.parse_args()
     ns, js = [int(x) for x in a.n.split(",")], [int(x) for x in a.threads.split(",")]
-    if a.rates == "measured":
-        q = measured_rates()
+    if a.rates in ("measured", "fitted"):
+        q = measured_rates(key="rate" if a.rates == "measured" else "fit_rate")
         missing = [n for n in ns if n not in q]
         if missing:
-            sys.exit(f"bench_scaling.py: error: no measured quasi-static rate for n {missing} in bench/tradeoff/quasi_static.json (scripts/tradeoff.py --quasi-static)")
+            sys.exit(f"bench_scaling.py: error: no {a.rates} quasi-static rate for n {missing} in bench/tradeoff/quasi_static.json (scripts/tradeoff.py --quasi-static)")
         rates = {n: q[n] for n in ns}
     else:
         rates = {n: rate(n, a.rate0) for n in ns}

@@ -6,10 +6,11 @@ strain rate and damping around a base point; errors against the most accurate po
     /usr/bin/python3 scripts/tradeoff.py --quasi-static [--tests compression] [--seeds 1,2] [--n 1000,2000,4000,10000,20000]
 
 --quasi-static: instead, the quasi-static rate of each size of the size-scaling series, measured: the C25 test
-(compression unless --tests says otherwise) at 0.25, 0.5, 1 and 2 /s for n 1000-20000 (tradeoff.QS_RATES, QS_N; --n
-runs some of them), each rate on the same seeds; writes quasi_static.json (compression; read by
+(compression unless --tests says otherwise) at 0.25, 0.5, 1 and 2 /s for n 1000-20000, and 0.125/s where the peak
+still moved between 0.25 and 0.5/s (tradeoff.qs_rates, QS_N; --n runs some of the sizes), each rate on the same seeds; writes quasi_static.json (compression; read by
 scripts/bench_scaling.py) or quasi_static_<test>.json, and the same .md, into --out, with every size whose runs are
-kept there and the exponent of the rate against n (params.QS_RATE_EXPONENT holds them).
+kept there, a fit of each size's strength against the rate (f0 + a rate^p) and the rate read off it, and the
+exponents of both rates against n (params.QS_RATE_EXPONENT holds the fit's).
 
 Every run is kept as one JSON in the results folder: a stopped sweep resumes where it was.
 """
@@ -134,17 +135,29 @@ def quasi_static(a, tradeoff, output):
         what = {"compression": "fc'", "brazilian": "ft"}[test]
         lines = [f"`/usr/bin/python3 scripts/tradeoff.py --quasi-static --tests {test} --seeds {a.seeds}`: {a.grade} {test} (the provisional set), "
                  f"damping {tradeoff.BASE['damping']}, dt_safety {tradeoff.BASE['dt_safety']}; {what} is the mean over the seeds, its change against "
-                 f"the slowest rate in %. The quasi-static rate is the fastest one within {tradeoff.QS_TOL_PCT:g} % (with every slower one).", "",
-                 "| n | seeds | " + " | ".join(f"{v:g}/s: {what} MPa (change %), steps" for v in tradeoff.QS_RATES) + " | quasi-static rate |",
-                 "|---|---|" + "---|" * len(tradeoff.QS_RATES) + "---|"]
+                 f"the slowest rate in %. The quasi-static rate is the fastest one within {tradeoff.QS_TOL_PCT:g} % (with every slower one); "
+                 f"'-': a rate not in that size's study (tradeoff.qs_rates).", "",
+                 "| n | seeds | " + " | ".join(f"{v:g}/s: {what} MPa (change %), steps" for v in tradeoff.QS_RATES) + " | quasi-static rate | fit f0 + a rate^p: f0 MPa, p (slowest rate against f0 %) | the fit's quasi-static rate |",
+                 "|---|---|" + "---|" * len(tradeoff.QS_RATES) + "---|---|---|"]
         for n, v in qs.items():
             cells = [f"{v['rates'][r][k_s]:.2f} ({v['rates'][r]['diff_pct']:+.1f}), {v['rates'][r]['steps']:.0f}" if r in v["rates"] else "-"
                      for r in tradeoff.QS_RATES]
-            lines.append(f"| {n} | {','.join(map(str, v['seeds']))} | " + " | ".join(cells) + f" | {'-' if v['rate'] is None else format(v['rate'], 'g') + '/s'} |")
-        b = tradeoff.qs_rate_exponent(qs)
-        if b is not None:
-            lines.append(f"\nThe quasi-static rate against the particle count (least squares in log-log over n {sorted(n for n in qs if qs[n]['rate'])}): "
-                         f"rate ~ n^{b:.3f}")
+            lines.append(f"| {n} | {','.join(map(str, v['seeds']))} | " + " | ".join(cells) + f" | {'-' if v['rate'] is None else format(v['rate'], 'g') + '/s'} | "
+                         + ("-" if v["fit"] is None else f"{v['fit']['f0']:.2f}, {v['fit']['p']:.2f} ({v['fit']['slowest_pct']:+.1f})")
+                         + f" | {'-' if v['fit_rate'] is None else format(v['fit_rate'], '.3f') + '/s'} |")
+        lines.append(f"\nThe fit is least squares over each size's rates (tradeoff.qs_rate_fit, p within {tradeoff.QS_FIT_P}): f0 estimates "
+                     f"the zero-rate {what}; it has one degree of freedom per rate beyond three, so read it where the rate effect is larger than the seed noise. "
+                     f"The fit's quasi-static rate is where the fit is {tradeoff.QS_TOL_PCT:g} % above its value at the slowest rate (tradeoff.qs_fit_rate): "
+                     f"the same rule on a continuous rate axis.")
+        unsettled = tradeoff.qs_unsettled(qs)
+        if unsettled:
+            lines.append(f"\nThe peak has not stopped changing at its slowest rate at n {unsettled} (the two slowest rates differ by more "
+                         f"than {tradeoff.QS_TOL_PCT / 2:g} %): a slower rate there (tradeoff.QS_SLOWEST) would move the reference.")
+        for key, which in (("rate", "The quasi-static rate"), ("fit_rate", "The fit's quasi-static rate")):
+            b = tradeoff.qs_rate_exponent(qs, key)
+            if b is not None:
+                lines.append(f"\n{which} against the particle count (least squares in log-log over n {sorted(n for n in qs if qs[n][key])}): "
+                             f"rate ~ n^{b:.3f}")
         output.write_atomic(os.path.join(a.out, name + ".md"), "\n".join(lines) + "\n")
         print("\n".join(lines))
 

@@ -87,15 +87,17 @@ PRESETS = {
 }
 DEFAULT_PRESET = "balanced"
 
-# The quasi-static rate against the specimen's size, measured (issue 7): q(n), the fastest of 0.25-2 /s whose strength
-# is within 2 % of the slowest rate's, falls as n^QS_RATE_EXPONENT (least squares in log-log over n 1000-20000 of
+# The quasi-static rate against the specimen's size, measured (issue 7): q(n), the rate at which the strength is 2 % above
+# the slowest rate's (0.25/s, or 0.125/s at n 10000 and 20000, where the peak still moved by more than 1 % between 0.25
+# and 0.5/s), read off a fit of the strength against the rate at each size (tradeoff.qs_fit_rate: not quantized by
+# the factor-2 grid of rates run), falls as n^QS_RATE_EXPONENT (least squares in log-log over n 1000-20000 of
 # `/usr/bin/python3 scripts/tradeoff.py --quasi-static --tests <test> --seeds 1,2`, bench/tradeoff/quasi_static*.md):
-# compression faster than the transit time's 1/D ~ n^(-1/3), splitting about as fast. A preset's rate was measured at
-# its own n: a larger specimen (--n, --diameter, a calibration's n, the lab preset) run without --strain-rate gets that
-# rate times (n / preset's n)^exponent, the same rate error at its size (the balanced 1/s unscaled is +5.3 % on fc' and
-# +4.8 % on ft at n 10000). A smaller one keeps the preset's rate: slower than it needs, never faster than measured.
-# Beyond n 20000 the exponent is extrapolated.
-QS_RATE_EXPONENT = {"compression": -0.452, "brazilian": -0.358}
+# faster than the transit time's 1/D ~ n^(-1/3), because the rate effect grows faster than D. A preset's rate was
+# measured at its own n: a larger specimen (--n, --diameter, a calibration's n, the lab preset) run without
+# --strain-rate gets that rate times (n / preset's n)^exponent, the same rate error at its size (the balanced 1/s
+# unscaled is +6.4 % on fc' and +5.6 % on ft at n 10000 against 0.125/s). A smaller one keeps the
+# preset's rate: slower than it needs, never faster than measured. Beyond n 20000 the exponent is extrapolated.
+QS_RATE_EXPONENT = {"compression": -0.598, "brazilian": -0.481}
 RATE_BASIS_PRESET = "balanced"  # the rate a preset without one (lab) scales
 
 

@@ -43,31 +43,42 @@ SCALING_N = [1000, 2000, 4000, 10000]
 
 
 # the quasi-static rate of each size, measured rather than assumed: compression of every size of the scaling series
-# at each of QS_RATES (the same seeds at every rate); q(n) is the fastest rate whose fc' and every slower rate's are
-# within QS_TOL_PCT (the balanced preset's tolerance) of the slowest rate's, as means over the seeds
-QS_RATES = [0.25, 0.5, 1.0, 2.0]
+# at each of its rates qs_rates(n) (the same seeds at every rate); q(n) is the fastest rate whose fc' and every slower
+# rate's are within QS_TOL_PCT (the balanced preset's tolerance) of the slowest rate's, as means over the seeds
+QS_RATES = [0.125, 0.25, 0.5, 1.0, 2.0]
 QS_TOL_PCT = 2.0
 # its sizes: the scaling series and one above the cache transition (bench/README.md, session 10)
 QS_N = SCALING_N + [20000]
+# the slowest rate of each size: 0.25/s, or half that where the peak had not stopped changing there, i.e. where
+# 0.25 and 0.5/s differed by more than half the tolerance (qs_unsettled): 10,000 and 20,000 spheres, in both tests
+# (sessions 8, 11, 12: +1.8 / +2.6 % in compression, +1.8 / +2.1 % in splitting; 4,000 spheres: +0.8 / +0.9 %)
+QS_SLOWEST = {10000: 0.125, 20000: 0.125}
+
+
+def qs_rates(n):
+    """The rates of the study at size n, slowest first."""
+    return [r for r in QS_RATES if r >= QS_SLOWEST.get(n, 0.25)]
 
 
 def qs_points(seeds=(1, 2), sizes=QS_N, test="compression"):
-    """(test, fields, seed) of the quasi-static-rate study, cheapest first (the largest size at 0.25/s last)."""
-    return sorted(((test, dict(BASE, n=n, strain_rate=r), s) for n in sizes for r in QS_RATES for s in seeds), key=cost_estimate)
+    """(test, fields, seed) of the quasi-static-rate study, cheapest first (the largest size at its slowest rate last)."""
+    return sorted(((test, dict(BASE, n=n, strain_rate=r), s) for n in sizes for r in qs_rates(n) for s in seeds), key=cost_estimate)
 
 
 def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression"):
     """{n: {"seeds", "rates": {rate: {<strength>, "diff_pct", "steps", "wall_s"}}, "rate"}} from the study's runs of
     `test`; its strength is KEYS[test][0] (fc_MPa, ft_MPa). Means are over the seeds run at every rate of that size
-    (paired: the same packings), diff_pct against the slowest rate; "rate" is q(n), or None while a rate up to the first
-    one out of the tolerance is missing (a size without its slowest rate is left out)."""
+    (paired: the same packings), diff_pct against the slowest rate kept (qs_rates(n)[0] once it is run); "rate" is
+    q(n), or None while a rate up to the first one out of the tolerance is missing, or the slowest one (a size
+    without 0.25/s is left out); "fit" the rate effect's fit (qs_rate_fit) and "fit_rate" q(n) read off it
+    (qs_fit_rate), both None until q(n) is known."""
     k_s = KEYS[test][0]
     out = {}
     for n in sizes:
         rs = [r for r in recs if r["test"] == test and r["fields"] == dict(BASE, n=n, strain_rate=r["fields"]["strain_rate"])
-              and r["fields"]["strain_rate"] in QS_RATES and r.get(k_s)]
+              and r["fields"]["strain_rate"] in qs_rates(n) and r.get(k_s)]
         rates = sorted({r["fields"]["strain_rate"] for r in rs})
-        if not rates or rates[0] != QS_RATES[0]:
+        if 0.25 not in rates:
             continue
         seeds = sorted(set.intersection(*({r["seed"] for r in rs if r["fields"]["strain_rate"] == v} for v in rates)))
         if not seeds:
@@ -78,16 +89,61 @@ def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression"):
             row[v] = {k: statistics.mean(r[k] for r in sel) for k in (k_s, "steps", "wall_s")}
         for v in rates:
             row[v]["diff_pct"] = 100 * (row[v][k_s] / row[rates[0]][k_s] - 1)
-        q = rates[0]
-        for v in QS_RATES:
-            if v not in row:  # a rate not run yet: no answer (it might fail the tolerance)
+        q = rates[0] if rates[0] == qs_rates(n)[0] else None
+        for v in qs_rates(n):
+            if q is None or v not in row:  # a rate not run yet: no answer (it might fail the tolerance)
                 q = None
                 break
             if abs(row[v]["diff_pct"]) > tol_pct:
                 break
             q = v
-        out[n] = {"seeds": seeds, "rates": row, "rate": q}
+        fit = qs_rate_fit(row, k_s) if q is not None else None
+        out[n] = {"seeds": seeds, "rates": row, "rate": q, "fit": fit, "fit_rate": qs_fit_rate(row, fit, tol_pct)}
     return out
+
+
+def qs_unsettled(qs, tol_pct=QS_TOL_PCT):
+    """The sizes of quasi_static(...) whose two slowest rates differ by more than half the tolerance: the peak has not
+    stopped changing there, so the study needs a slower rate (QS_SLOWEST)."""
+    out = []
+    for n, v in qs.items():
+        r = sorted(v["rates"])
+        if len(r) > 1 and abs(v["rates"][r[1]]["diff_pct"]) > tol_pct / 2:
+            out.append(n)
+    return out
+
+
+# the rate effect's shape, fitted per size: strength = f0 + a rate^p, p within QS_FIT_P (below 4 rates no fit)
+QS_FIT_P = (0.2, 2.0)
+
+
+def qs_rate_fit(row, k_s):
+    """Least squares of strength = f0 + a r^p over the rates of one size of quasi_static(...) (its "rates"; k_s the
+    strength key), with scipy.optimize.curve_fit, p bounded to QS_FIT_P: {"f0", "a", "p", "slowest_pct"}, the last the
+    slowest run's strength against f0 in % (how far it still is from the zero-rate limit). None below 4 rates."""
+    import numpy as np
+    from scipy.optimize import curve_fit
+
+    r = np.array(sorted(row), float)
+    if len(r) < 4:
+        return None
+    y = np.array([row[v][k_s] for v in sorted(row)], float)
+    span = max(y[-1] - y[0], 1e-9 * abs(y[0]))
+    (f0, a, p), _ = curve_fit(lambda x, f0, a, p: f0 + a * x**p, r, y, p0=(y[0], span / r[-1], 1.0),
+                              bounds=([-np.inf, -np.inf, QS_FIT_P[0]], [np.inf, np.inf, QS_FIT_P[1]]), maxfev=20000)
+    return {"f0": float(f0), "a": float(a), "p": float(p), "slowest_pct": float(100 * (y[0] / f0 - 1))}
+
+
+def qs_fit_rate(row, fit, tol_pct=QS_TOL_PCT):
+    """The rate at which the fitted strength f0 + a r^p (qs_rate_fit) is tol_pct above the fitted strength at the slowest
+    rate of `row`: q(n) on a continuous rate axis, by the rule of quasi_static() (which picks from the rates run), so not
+    quantized by their factor-2 grid. Capped at the fastest rate run; None without a fit or a rate effect (a <= 0)."""
+    if fit is None or fit["a"] <= 0:
+        return None
+    r0, r1 = min(row), max(row)
+    f_ref = fit["f0"] + fit["a"] * r0 ** fit["p"]
+    r = ((f_ref * (1 + tol_pct / 100) - fit["f0"]) / fit["a"]) ** (1 / fit["p"])
+    return float(min(r, r1))
 
 
 def qs_name(test):
@@ -95,12 +151,12 @@ def qs_name(test):
     return "quasi_static" + ("" if test == "compression" else f"_{test}")
 
 
-def qs_rate_exponent(qs):
-    """Least-squares slope of log q(n) against log n over the sizes of quasi_static(...) that have q(n): the
-    quasi-static rate ~ n^slope (params.QS_RATE_EXPONENT); None below two sizes."""
+def qs_rate_exponent(qs, key="rate"):
+    """Least-squares slope of log q(n) against log n over the sizes of quasi_static(...) that have q(n) (key "rate":
+    the rates run; "fit_rate": read off the fit): the quasi-static rate ~ n^slope; None below two sizes."""
     import numpy as np
 
-    pts = [(n, v["rate"]) for n, v in qs.items() if v["rate"]]
+    pts = [(n, v[key]) for n, v in qs.items() if v.get(key)]
     if len(pts) < 2:
         return None
     n, q = np.array(pts, float).T

@@ -186,10 +186,10 @@ def test_validation_against_other_platens_changes_only_the_compression_runs():
 
 def test_a_calibration_loads_at_the_rate_its_grade_will_run_at():
     """At the balanced preset's n 2000 the calibration keeps its 1/s (the run keys of calibration/runs/ stay valid);
-    at n 10000 it loads at 0.483/s = 5^-0.452, the rate a run of the calibrated grade at its n 10000 gets."""
+    at n 10000 it loads at 0.382/s = 5^-0.598, the rate a run of the calibrated grade at its n 10000 gets."""
     assert C.Setup().fields("compression", 1, 27e9, 3.8e6)["strain_rate"] == 1.0
     big = C.Setup(n=10000)
-    assert big.fields("compression", 1, 27e9, 3.8e6)["strain_rate"] == 0.483
+    assert big.fields("compression", 1, 27e9, 3.8e6)["strain_rate"] == 0.382
     assert big.fields("compression", 1, 27e9, 3.8e6)["strain_rate"] == P.resolve(test="compression", n=10000).strain_rate
 
 

@@ -79,17 +79,18 @@ def test_scaling_bench_exponents_of_hand_made_power_laws():
 
 
 def test_a_larger_specimen_gets_the_preset_rate_scaled_by_the_measured_exponent():
-    # balanced: 1/s at n 2000; at n 10000 1/s was +5.3 % on fc' (bench/tradeoff/quasi_static.md), the rule gives
-    # 5^-0.452 = exp(-0.452 ln 5) = 0.4831 /s; accurate (0.25/s at n 4000) at n 10000: 0.25 * 2.5^-0.452 = 0.1652 /s
-    assert P.QS_RATE_EXPONENT["compression"] == -0.452
+    # balanced: 1/s at n 2000; at n 10000 1/s was +6.4 % on fc' against 0.125/s (bench/tradeoff/quasi_static.md), the
+    # rule gives 5^-0.598 = exp(-0.598 ln 5) = 0.3820 /s; accurate (0.25/s at n 4000) at n 10000:
+    # 0.25 * 2.5^-0.598 = 0.1445 /s
+    assert P.QS_RATE_EXPONENT["compression"] == -0.598
     p = P.resolve(test="compression", n=10000)
-    assert p.strain_rate == 0.483 and "scaled to n 10000" in p.strain_rate_source
-    assert P.resolve(test="compression", preset="accurate", n=10000).strain_rate == 0.165
-    # splitting: its own exponent (bench/tradeoff/quasi_static_brazilian.md), 5^-0.358 = 0.5620 /s
-    assert P.QS_RATE_EXPONENT["brazilian"] == -0.358
-    assert P.resolve(test="brazilian", n=10000).strain_rate == 0.562
-    # the lab cylinder: 0.6 (pi/4) D^2 (2D) / (4/3 pi R^3) = 0.225 * 75^3 = 94,922 spheres; (94922 / 2000)^-0.452 = 0.1747
-    assert P.resolve(test="compression", preset="lab").strain_rate == 0.175
+    assert p.strain_rate == 0.382 and "scaled to n 10000" in p.strain_rate_source
+    assert P.resolve(test="compression", preset="accurate", n=10000).strain_rate == 0.145
+    # splitting: its own exponent (bench/tradeoff/quasi_static_brazilian.md), 5^-0.481 = 0.4611 /s
+    assert P.QS_RATE_EXPONENT["brazilian"] == -0.481
+    assert P.resolve(test="brazilian", n=10000).strain_rate == 0.461
+    # the lab cylinder: 0.6 (pi/4) D^2 (2D) / (4/3 pi R^3) = 0.225 * 75^3 = 94,922 spheres; (94922 / 2000)^-0.598 = 0.0994
+    assert P.resolve(test="compression", preset="lab").strain_rate == 0.0994
 
 
 def test_a_smaller_specimen_and_an_explicit_rate_keep_their_rate():
@@ -110,7 +111,7 @@ def test_quasi_static_rate_exponent_is_the_log_log_slope():
 
 @pytest.mark.parametrize("test", P.TESTS)
 def test_the_rate_exponent_is_the_one_measured(test):
-    # params.QS_RATE_EXPONENT holds the fit of the kept study (scripts/tradeoff.py --quasi-static --tests <test>)
+    # params.QS_RATE_EXPONENT holds the slope of the fit's rates of the kept study (scripts/tradeoff.py --quasi-static --tests <test>)
     import json
     import os
 
@@ -119,7 +120,7 @@ def test_the_rate_exponent_is_the_one_measured(test):
     path = os.path.join(os.path.dirname(__file__), "..", "..", "bench", "tradeoff", T.qs_name(test) + ".json")
     with open(path) as f:
         qs = {int(n): v for n, v in json.load(f).items()}
-    assert P.QS_RATE_EXPONENT[test] == pytest.approx(T.qs_rate_exponent(qs), abs=5e-4)
+    assert P.QS_RATE_EXPONENT[test] == pytest.approx(T.qs_rate_exponent(qs, "fit_rate"), abs=5e-4)
 
 
 def _qs_rec(n, rate, seed, fc):
@@ -129,15 +130,16 @@ def _qs_rec(n, rate, seed, fc):
 
 
 def test_quasi_static_rate_is_the_fastest_within_the_tolerance_of_the_slowest():
-    # n 2000: means 30.0, 30.3, 30.9, 31.5 -> +0, +1, +3, +5 % against 0.25/s: q = 0.5 (1/s is 3 % off);
+    # n 2000: means 30.0, 30.2, 30.9, 31.5 -> +0, +0.67, +3, +5 % against 0.25/s: q = 0.5 (1/s is 3 % off);
     # n 4000: +0, +1.5, -0.5, +2.5 %: 1/s is back within 2 % but 2/s is not: q = 1; seed 2 of n 2000 lacks the
     # 2/s run, so n 2000 averages seed 1 alone (paired means: the same packings at every rate)
     from yade_concrete import tradeoff as T
 
-    recs = [_qs_rec(2000, r, 1, fc) for r, fc in zip(T.QS_RATES, (30.0, 30.3, 30.9, 31.5))]
-    recs += [_qs_rec(2000, r, 2, 99.0) for r in T.QS_RATES[:3]]
-    recs += [_qs_rec(4000, r, s, fc) for s in (1, 2) for r, fc in zip(T.QS_RATES, (20.0, 20.3, 19.9, 20.5))]
-    recs += [_qs_rec(10000, 1.0, 1, 30.0)]  # no slowest rate yet: n 10000 left out
+    r4 = (0.25, 0.5, 1.0, 2.0)
+    recs = [_qs_rec(2000, r, 1, fc) for r, fc in zip(r4, (30.0, 30.2, 30.9, 31.5))]
+    recs += [_qs_rec(2000, r, 2, 99.0) for r in r4[:3]]
+    recs += [_qs_rec(4000, r, s, fc) for s in (1, 2) for r, fc in zip(r4, (20.0, 20.3, 19.9, 20.5))]
+    recs += [_qs_rec(10000, 1.0, 1, 30.0)]  # no 0.25/s yet: n 10000 left out
     recs += [_qs_rec(1000, r, 1, 30.0) for r in (0.25, 1.0)]  # 0.5/s not run yet: no answer, though 1/s is within
     qs = T.quasi_static(recs)
     assert sorted(qs) == [1000, 2000, 4000]
@@ -146,6 +148,53 @@ def test_quasi_static_rate_is_the_fastest_within_the_tolerance_of_the_slowest():
     assert qs[2000]["rates"][1.0]["diff_pct"] == pytest.approx(3.0)
     assert qs[4000]["seeds"] == [1, 2] and qs[4000]["rate"] == 1.0
     assert qs[4000]["rates"][2.0]["diff_pct"] == pytest.approx(2.5)
+    # 0.25 and 0.5/s differ by 1.5 % at n 4000 (more than half the 2 % tolerance), by 0.67 % at n 2000
+    assert T.qs_unsettled(qs) == [4000]
+
+
+def test_quasi_static_rate_of_a_size_with_a_slower_rate_is_against_that_rate():
+    # n 20000 runs down to 0.125/s (tradeoff.QS_SLOWEST). Before that run: the table has the size, the answer waits
+    # (it might fail the tolerance), and 0.5/s is +2 % against 0.25/s, so the peak has not stopped changing there.
+    # With 0.125/s at 29.7 MPa: 0.25/s (30.0) is +1.01 %, 0.5/s (30.6) +3.03 %, so q = 0.25/s.
+    from yade_concrete import tradeoff as T
+
+    assert T.qs_rates(20000) == [0.125, 0.25, 0.5, 1.0, 2.0] and T.qs_rates(2000) == [0.25, 0.5, 1.0, 2.0]
+    recs = [_qs_rec(20000, r, 1, fc) for r, fc in zip((0.25, 0.5, 1.0, 2.0), (30.0, 30.6, 31.5, 33.0))]
+    qs = T.quasi_static(recs)
+    assert qs[20000]["rate"] is None and qs[20000]["rates"][0.5]["diff_pct"] == pytest.approx(2.0)
+    assert T.qs_unsettled(qs) == [20000]
+    qs = T.quasi_static(recs + [_qs_rec(20000, 0.125, 1, 29.7)])
+    assert qs[20000]["rate"] == 0.25
+    assert qs[20000]["rates"][0.25]["diff_pct"] == pytest.approx(100 * (30.0 / 29.7 - 1))
+    assert qs[20000]["rates"][0.5]["diff_pct"] == pytest.approx(100 * (30.6 / 29.7 - 1))
+    assert T.qs_unsettled(qs) == [20000]  # 0.25/s is still +1.01 % against 0.125/s
+    assert [p[1]["strain_rate"] for p in T.qs_points((1,), (20000,))][-1] == 0.125  # the slowest run last
+
+
+def test_rate_fit_recovers_a_power_law_and_the_slowest_runs_offset():
+    # strength = 30 + 2 r^0.75 at 0.125-2 /s: f0 30, p 0.75; the 0.125/s run is 2 x 0.125^0.75 = 0.2102 MPa above
+    # f0, +0.701 %. A linear effect 30 + 1.5 r at 0.25-2 /s: p 1, the 0.25/s run +1.25 %. Three rates: no fit.
+    from yade_concrete import tradeoff as T
+
+    fit = T.qs_rate_fit({r: {"fc_MPa": 30 + 2 * r**0.75} for r in (0.125, 0.25, 0.5, 1.0, 2.0)}, "fc_MPa")
+    assert fit["f0"] == pytest.approx(30, abs=1e-6) and fit["p"] == pytest.approx(0.75, abs=1e-6)
+    assert fit["slowest_pct"] == pytest.approx(100 * 2 * 0.125**0.75 / 30, abs=1e-6)
+    fit = T.qs_rate_fit({r: {"ft_MPa": 30 + 1.5 * r} for r in (0.25, 0.5, 1.0, 2.0)}, "ft_MPa")
+    assert fit["p"] == pytest.approx(1.0, abs=1e-6) and fit["slowest_pct"] == pytest.approx(1.25, abs=1e-6)
+    assert T.qs_rate_fit({r: {"fc_MPa": 30.0} for r in (0.25, 0.5, 1.0)}, "fc_MPa") is None
+
+
+def test_fit_rate_is_where_the_fitted_strength_is_two_percent_above_the_slowest():
+    # 30 + 2 r^0.75 from 0.125/s: f(0.125) = 30 + 2 x 0.125^0.75 = 30.42045; 2 % above it is 31.02886, reached at
+    # r = (1.02886 / 2)^(1/0.75) = 0.41219 /s. A fit whose 2 % lies beyond the fastest rate run is capped there; no
+    # rate effect (a <= 0): no rate.
+    from yade_concrete import tradeoff as T
+
+    row = {r: {"fc_MPa": 30 + 2 * r**0.75} for r in (0.125, 0.25, 0.5, 1.0, 2.0)}
+    assert T.qs_fit_rate(row, T.qs_rate_fit(row, "fc_MPa")) == pytest.approx(0.41219, abs=5e-5)
+    assert T.qs_fit_rate(row, {"f0": 30.0, "a": 0.01, "p": 1.0}) == 2.0
+    assert T.qs_fit_rate(row, {"f0": 30.0, "a": -0.5, "p": 1.0}) is None
+    assert T.qs_fit_rate(row, None) is None
 
 
 def test_scaling_bench_measured_rates_missing_file_is_named(tmp_path):
@@ -155,6 +204,9 @@ def test_scaling_bench_measured_rates_missing_file_is_named(tmp_path):
     p = tmp_path / "qs.json"
     p.write_text('{"2000": {"rate": 1.0}, "10000": {"rate": 0.5}}')
     assert m.measured_rates(str(p)) == {2000: 1.0, 10000: 0.5}
+    # --rates fitted: the fit's rate, to 3 significant digits; a size without one is left out
+    p.write_text('{"2000": {"rate": 1.0, "fit_rate": 1.11349}, "10000": {"rate": 0.5, "fit_rate": null}}')
+    assert m.measured_rates(str(p), key="fit_rate") == {2000: 1.11}
 
 
 def test_scaling_bench_keeps_its_runs_after_every_run(tmp_path):

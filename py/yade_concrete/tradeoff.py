@@ -52,12 +52,13 @@ QS_N = SCALING_N + [20000]
 # the slowest rate of each size: 0.25/s, or half that where the peak had not stopped changing there, i.e. where
 # 0.25 and 0.5/s differed by more than half the tolerance (qs_unsettled): 10,000 and 20,000 spheres, in both tests
 # (sessions 8, 11, 12: +1.8 / +2.6 % in compression, +1.8 / +2.1 % in splitting; 4,000 spheres: +0.8 / +0.9 %)
+QS_SLOWEST_DEFAULT = 0.25  # every size has it: a size is in the table once it is run
 QS_SLOWEST = {10000: 0.125, 20000: 0.125}
 
 
 def qs_rates(n):
     """The rates of the study at size n, slowest first."""
-    return [r for r in QS_RATES if r >= QS_SLOWEST.get(n, 0.25)]
+    return [r for r in QS_RATES if r >= QS_SLOWEST.get(n, QS_SLOWEST_DEFAULT)]
 
 
 def qs_points(seeds=(1, 2), sizes=QS_N, test="compression"):
@@ -78,7 +79,7 @@ def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression"):
         rs = [r for r in recs if r["test"] == test and r["fields"] == dict(BASE, n=n, strain_rate=r["fields"]["strain_rate"])
               and r["fields"]["strain_rate"] in qs_rates(n) and r.get(k_s)]
         rates = sorted({r["fields"]["strain_rate"] for r in rs})
-        if 0.25 not in rates:
+        if QS_SLOWEST_DEFAULT not in rates:
             continue
         seeds = sorted(set.intersection(*({r["seed"] for r in rs if r["fields"]["strain_rate"] == v} for v in rates)))
         if not seeds:
@@ -89,14 +90,16 @@ def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression"):
             row[v] = {k: statistics.mean(r[k] for r in sel) for k in (k_s, "steps", "wall_s")}
         for v in rates:
             row[v]["diff_pct"] = 100 * (row[v][k_s] / row[rates[0]][k_s] - 1)
-        q = rates[0] if rates[0] == qs_rates(n)[0] else None
-        for v in qs_rates(n):
-            if q is None or v not in row:  # a rate not run yet: no answer (it might fail the tolerance)
-                q = None
-                break
-            if abs(row[v]["diff_pct"]) > tol_pct:
-                break
-            q = v
+        ours = qs_rates(n)
+        q = None  # until the size's slowest rate is run, no answer
+        if rates[0] == ours[0]:
+            for v in ours:
+                if v not in row:  # a rate not run yet: no answer (it might fail the tolerance)
+                    q = None
+                    break
+                if abs(row[v]["diff_pct"]) > tol_pct:
+                    break
+                q = v
         fit = qs_rate_fit(row, k_s) if q is not None else None
         out[n] = {"seeds": seeds, "rates": row, "rate": q, "fit": fit, "fit_rate": qs_fit_rate(row, fit, tol_pct)}
     return out
@@ -124,10 +127,10 @@ def qs_rate_fit(row, k_s):
     import numpy as np
     from scipy.optimize import curve_fit
 
-    r = np.array(sorted(row), float)
-    if len(r) < 4:
+    rates = sorted(row)
+    if len(rates) < 4:
         return None
-    y = np.array([row[v][k_s] for v in sorted(row)], float)
+    r, y = np.array(rates, float), np.array([row[v][k_s] for v in rates], float)
     span = max(y[-1] - y[0], 1e-9 * abs(y[0]))
     (f0, a, p), _ = curve_fit(lambda x, f0, a, p: f0 + a * x**p, r, y, p0=(y[0], span / r[-1], 1.0),
                               bounds=([-np.inf, -np.inf, QS_FIT_P[0]], [np.inf, np.inf, QS_FIT_P[1]]), maxfev=20000)

@@ -1,10 +1,11 @@
 """Wall time of the C25 compression scene against particle count, at the quasi-static rate of each size (issue 7).
 
 /usr/bin/python3 scripts/bench_scaling.py [--n 1000,2000,4000,10000] [--threads 1,2] [--repeats 2] [--rates transit|measured|fitted]
-    [--out bench/scaling.json]
+    [--fast-start F] [--out bench/scaling.json]
 
 Each run is the user's command, `build/yade-concrete -jJ -n -x scripts/compression.py --calibration provisional
---n N --strain-rate r(N) --no-plots`, in a fresh process; sizes and thread counts alternate within a repeat, so
+--n N --strain-rate r(N) --fast-start F --no-plots`, in a fresh process (F 1, the default: a constant rate; F > 1: the
+platens F times faster until damage begins, loading.py); sizes and thread counts alternate within a repeat, so
 that a slow spell of the shared host hits all of them. The rate r(N):
 - `transit` (default): the loading time is kept a fixed multiple of the wave transit time across the specimen
   (D ~ N^(1/3)): r(N) = rate0 (2000 / N)^(1/3), rate0 = 1/s the balanced preset's. scripts/tradeoff.py
@@ -45,11 +46,12 @@ def measured_rates(path=os.path.join(REPO, "bench", "tradeoff", "quasi_static.js
         return {int(n): v[key] if key == "rate" else float(f"{v[key]:.3g}") for n, v in json.load(f).items() if v.get(key)}
 
 
-def run(n, threads, strain_rate, seed):
+def run(n, threads, strain_rate, seed, fast_start=1.0):
     with tempfile.TemporaryDirectory(prefix="bench-scaling-") as d:
         out = os.path.join(d, "run")
         cmd = [os.path.join(REPO, "build", "yade-concrete"), f"-j{threads}", "-n", "-x", os.path.join(REPO, "scripts", "compression.py"),
-               "--calibration", "provisional", "--n", str(n), "--seed", str(seed), "--strain-rate", str(strain_rate), "--no-plots",
+               "--calibration", "provisional", "--n", str(n), "--seed", str(seed), "--strain-rate", str(strain_rate),
+               "--fast-start", str(fast_start), "--no-plots",
                "--out", out]
         r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
         path = os.path.join(out, "summary.json")
@@ -57,7 +59,7 @@ def run(n, threads, strain_rate, seed):
             raise RuntimeError(f"run failed (n {n}, -j{threads}): {' '.join(cmd)}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}")
         with open(path) as f:
             s = json.load(f)
-    return {k: s[k] for k in ("n_particles", "steps", "wall_s", "fc_MPa")} | {"n": n, "threads": threads, "strain_rate": strain_rate}
+    return {k: s[k] for k in ("n_particles", "steps", "wall_s", "fc_MPa")} | dict(n=n, threads=threads, strain_rate=strain_rate, fast_start=fast_start)
 
 
 def slope(xs, ys):
@@ -102,6 +104,7 @@ def main():
     ap.add_argument("--rates", choices=("measured", "fitted", "transit"), default="transit", help="r(N): see above (default transit)")
     ap.add_argument("--rate0", type=float, default=1.0, help="--rates transit: the strain rate at n 2000 (default 1/s, the balanced preset)")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--fast-start", type=float, default=1.0, help="the platens this many times faster until damage begins (default 1: a constant rate)")
     ap.add_argument("--out", default=os.path.join(REPO, "bench", "scaling.json"))
     a = ap.parse_args()
     ns, js = [int(x) for x in a.n.split(",")], [int(x) for x in a.threads.split(",")]
@@ -117,7 +120,7 @@ def main():
     for rep in range(a.repeats):
         for n in (ns if rep % 2 == 0 else ns[::-1]):
             for j in (js if (rep + ns.index(n)) % 2 == 0 else js[::-1]):
-                r = run(n, j, rates[n], a.seed)
+                r = run(n, j, rates[n], a.seed, a.fast_start)
                 runs.append(r)
                 print(f"repeat {rep + 1}: n {n} -j{j}: {r['n_particles']} spheres, {r['steps']} steps, {r['wall_s']:.1f} s", flush=True)
                 # written after every run: a stopped benchmark keeps the runs it made ("complete": false)

@@ -29,7 +29,7 @@ if "yade" not in sys.modules:
 from yade_concrete import params as P, scene
 from yade import O, wrapper
 kw = {"strain_rate": a.strain_rate} if a.strain_rate else {}
-p = P.resolve(test="compression", n=a.n, plots=False, progress=False, calibration=P.PROVISIONAL_NAME, **kw)  # the paper's law, as docs/profile.md
+p = P.resolve(test="compression", n=a.n, plots=False, progress=False, calibration=P.PROVISIONAL_NAME, fast_start=1.0, **kw)  # the paper's law, as docs/profile.md
 t = scene.LabTest(p, out=None, verbose=False)
 if a.direct:
     O.engines = [e for e in O.engines if e.label != "forceFlush"]

@@ -5,6 +5,12 @@ strain rate and damping around a base point; errors against the most accurate po
     /usr/bin/python3 scripts/tradeoff.py [--tests compression,brazilian] [--seeds 1,2,3] [--out bench/tradeoff]
     /usr/bin/python3 scripts/tradeoff.py --quasi-static [--tests compression] [--seeds 1,2] [--n 1000,2000,4000,10000,20000]
 
+    /usr/bin/python3 scripts/tradeoff.py --fast-start [--tests compression,brazilian] [--seeds 1,2,3] [--points fast,balanced,accurate,n4000,n10000,n20000]
+
+--fast-start: instead, the fast start (Params.fast_start, loading.py) at 4, 8 and 16 times the rate until damage begins,
+each run paired with the same point and seed at a constant rate: the presets' points and the slowest rate of 4,000,
+10,000 (and, at 8 only, 20,000) spheres (tradeoff.fs_points; --points runs some); writes fast_start.json and .md.
+
 --quasi-static: instead, the quasi-static rate of each size of the size-scaling series, measured: the C25 test
 (compression unless --tests says otherwise) at 0.25, 0.5, 1 and 2 /s for n 1000-20000, and 0.125/s where the peak
 still moved between 0.25 and 0.5/s (tradeoff.qs_rates, QS_N; --n runs some of the sizes), each rate on the same seeds; writes quasi_static.json (compression; read by
@@ -32,6 +38,8 @@ def main():
     ap.add_argument("--reverse", action="store_true", help="run the points most expensive first (a second sweep process on the same folder)")
     ap.add_argument("--quasi-static", action="store_true", help="the quasi-static rate of each size (see above)")
     ap.add_argument("--n", help="--quasi-static: the sizes to run (default: all of tradeoff.QS_N)")
+    ap.add_argument("--fast-start", action="store_true", help="the fast start's effect and saving (see above)")
+    ap.add_argument("--points", help="--fast-start: the points to run (labels of tradeoff.fs_points; default all)")
     a = ap.parse_args()
     from yade_concrete import boot
 
@@ -40,6 +48,8 @@ def main():
 
     if a.quasi_static:
         return quasi_static(a, tradeoff, output)
+    if a.fast_start:
+        return fast_start(a, tradeoff, output)
     pts = tradeoff.points(tuple((a.tests or "compression,brazilian").split(",")), tuple(int(s) for s in a.seeds.split(",")))
     recs = collect(a, pts, tradeoff, lambda test, fields, seed, r: f"{test} {fields} seed {seed}: fc {r.get('fc_MPa')} ft {r.get('ft_MPa')} "
                    f"E {r.get('E_GPa')} {r['wall_s']:.1f} s")
@@ -160,6 +170,46 @@ def quasi_static(a, tradeoff, output):
                              f"rate ~ n^{b:.3f}")
         output.write_atomic(os.path.join(a.out, name + ".md"), "\n".join(lines) + "\n")
         print("\n".join(lines))
+
+
+def fast_start(a, tradeoff, output):
+    seeds = tuple(int(s) for s in a.seeds.split(","))
+    tests = (a.tests or "compression,brazilian").split(",")
+    bad = [t for t in tests if t not in tradeoff.KEYS]
+    if bad:
+        sys.exit(f"tradeoff.py: error: --tests {','.join(bad)}: not a test (known: {', '.join(tradeoff.KEYS)})")
+    labels = None if a.points is None else a.points.split(",")
+    known = tradeoff.fs_points(seeds=seeds)
+    if labels and set(labels) - set(known):
+        sys.exit(f"tradeoff.py: error: --points {','.join(sorted(set(labels) - set(known)))}: not a point of the study (known: {', '.join(known)})")
+    rows = []
+    for test in tests:
+        k_s = tradeoff.KEYS[test][0]
+        recs = collect(a, tradeoff.fs_runs(test, seeds, labels), tradeoff, lambda test, fields, seed, r: f"{test} {fields} seed {seed}: "
+                       f"{k_s} {r[k_s]:.3f} {r['steps']} steps {r['wall_s']:.1f} s")
+        if labels:  # the table: every point whose runs are kept
+            recs += collect(argparse.Namespace(**dict(vars(a), table_only=True)), tradeoff.fs_runs(test, seeds), tradeoff, None)
+        rows += [dict(r, test=test) for r in tradeoff.fast_start_study(recs, test, seeds)]
+    output.write_json(os.path.join(a.out, "fast_start.json"), rows)
+    lines = [f"`/usr/bin/python3 scripts/tradeoff.py --fast-start --tests {','.join(tests)} --seeds {a.seeds}`: {a.grade} (the provisional set). "
+             "Each fast start is paired with the same point and seeds at a constant rate; strengths are means over those seeds, "
+             "'change' the fast start's against the constant rate's, 'ends at' where the fast start ended in % of the peak strain. Steps, not wall times: the constant-rate runs were made in earlier "
+             "sessions, on a host whose load varied.", "",
+             "| test | point | n | rate /s | dt_safety | fast start | its strain per wave transit | seeds | constant: strength MPa (seed spread %) | fast start: strength MPa | change % | E change % | ends at % of peak strain | steps constant / fast | steps saved % |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        f = r["fields"]
+        lines.append(f"| {r['test']} | {r['label']} | {f['n']} | {f['strain_rate']:g} | {f['dt_safety']:g} | {r['fast_start']:g} | "
+                     f"{'-' if r.get('strain_per_transit') is None else format(r['strain_per_transit'], '.2e')} | {','.join(map(str, r['seeds']))} | "
+                     f"{r['constant']:.3f} ({'-' if r['spread_pct'] is None else format(r['spread_pct'], '.1f')}) | {r['fast']:.3f} | {r['diff_pct']:+.2f} | "
+                     f"{'-' if r.get('E_diff_pct') is None else format(r['E_diff_pct'], '+.2f')} | {'-' if r['end_pct'] is None else format(r['end_pct'], '.0f')} | "
+                     f"{r['steps_constant']:.0f} / {r['steps_fast']:.0f} | {r['steps_saved_pct']:.0f} |")
+    for tol in (2, 5):
+        lines.append(f"\nThe largest fast start, run at every point, that moved the strength by at most {tradeoff.FS_TOL_SHARE * tol:g} % (and E by at most "
+                     f"{tradeoff.FS_TOL_SHARE * max(tol, 5):g} %) at each, both tests (tradeoff.fs_choice, "
+                     f"{tradeoff.FS_TOL_SHARE:g} of a {tol} % tolerance): {tradeoff.fs_choice(rows, tol):g}")
+    output.write_atomic(os.path.join(a.out, "fast_start.md"), "\n".join(lines) + "\n")
+    print("\n".join(lines))
 
 
 if __name__ == "__main__":

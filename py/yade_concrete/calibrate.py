@@ -54,7 +54,8 @@ def run_one(fields, runs_dir):
 
     t0 = time.time()
     # the fields say everything (material, model, loading): no calibration/<grade>.json may fill in the rest
-    t = scene.build(plots=False, progress=False, verbose=False, calibration=P.PROVISIONAL_NAME, **fields)
+    # without fast_start in the fields, a constant rate (the runs kept in calibration/runs/ were made so)
+    t = scene.build(plots=False, progress=False, verbose=False, calibration=P.PROVISIONAL_NAME, **dict({"fast_start": 1.0}, **fields))
     s = scene.run(t)
     res = {k: s.get(k) for k in ("fc_MPa", "ft_MPa", "E_GPa", "eps_peak", "steps", "wall_s", "n_particles", "stop_reason",
                                  "bonds_broken_tension", "bonds_broken_shear", "coordination", "porosity")}
@@ -86,7 +87,7 @@ class Setup:
         # the loading of the balanced preset, pinned in the fields (and so in the run keys of calibration/runs/), its
         # rate scaled to n as a run of the calibrated grade at n will be (params.size_scaled_rate; n 2000: unchanged)
         pf = P.preset_fields("balanced", test)
-        loading = {k: v for k, v in pf.items() if k != "n"}
+        loading = {k: v for k, v in pf.items() if k not in ("n", "fast_start")}  # at a constant rate (run_one)
         loading["strain_rate"] = P.size_scaled_rate(pf["strain_rate"], pf["n"], self.n, test)
         f = dict(test=test, grade="C25", n=self.n, seed=seed, young=young, tensile_strength=tensile,
                  cohesion=self.cohesion_over_tensile * tensile, **loading, **P.for_test(self.model, test))

@@ -113,6 +113,9 @@ def refuse(p):
         raise P.ParamError("mpi: --vtk is not supported (use VTKRecorder's parallelMode in a script)")
     if p.checkpoint_every:
         raise P.ParamError("mpi: --checkpoint-every is not supported (the scene is split across ranks)")
+    if p.fast_start != 1:
+        raise P.ParamError(f"mpi: fast_start ({P.cli_flag('fast_start')}) {p.fast_start:g} is not supported (the master sets the platens' speed "
+                           f"once, before the split): run with {P.cli_flag('fast_start')} 1")
 
 
 class MpiLabTest(S.LabTest):
@@ -317,7 +320,8 @@ class MpiLabTest(S.LabTest):
         ke = sum(q["ke"] for q in parts)
         vmean = sum(q["vsum"] for q in parts) / max(1, sum(q["n"] for q in parts))
         row = dict(step=O.iter - STEP_OFFSET, time=O.time, strain=strain, strain_gauge=gauge, stress=stress, force_1=f1, force_2=f2,
-                   broken_tension=bt, broken_shear=bs, broken_total=bt + bs, kinetic_energy=ke, mean_speed=vmean, dt=O.dt)
+                   broken_tension=bt, broken_shear=bs, broken_total=bt + bs, kinetic_energy=ke, mean_speed=vmean, dt=O.dt,
+                   strain_rate=p.strain_rate)
         for k in S.SERIES_COLUMNS:
             self.series[k].append(row[k])
         if self.out is not None:

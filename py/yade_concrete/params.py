@@ -76,14 +76,25 @@ COMMON = {"poisson": 0.2, "friction_angle": 30.0, "density": 2340.0}
 # strengths, n 2000 at 2/s within +3 %. Without --preset a run is "balanced" (where a calibration of the grade gives
 # its own resolution n, that n is kept). "lab" is not a speed choice but the real specimen: the 150 mm cylinder at
 # R = 2 mm (~100,000 spheres, hours).
+#
+# Every preset starts fast (Params.fast_start, loading.py): the platens FAST_START times faster until damage begins.
+# FAST_START is the largest factor of `scripts/tradeoff.py --fast-start` (tradeoff.fs_choice, bench/tradeoff/fast_start.md)
+# that moved fc', ft and E by at most half the balanced preset's tolerance at every point measured (the presets' own,
+# and 4,000-20,000 spheres at their slowest rates). On a specimen whose wave transit is too long for it, a preset's fast
+# start is capped (loading.max_fast_start). A calibrated grade (calibration/<grade>.json) runs at a constant rate unless
+# --fast-start is given: it was calibrated so, and its Weibull-scattered bonds start breaking at once, so a fast start
+# would end within the first samples (measured, C25 at n 2000, seeds 1-3: 9 % fewer steps, fc' -2.0 % in the mean, inside a
+# 7 % seed spread; README.md, "Speed against accuracy").
+FAST_START = 8.0
 PRESETS = {
-    "fast": {"compression": {"n": 2000, "dt_safety": 0.8, "strain_rate": 2.0, "damping": 0.4},
-             "brazilian": {"n": 2000, "dt_safety": 0.8, "strain_rate": 2.0, "damping": 0.4}},
-    "balanced": {"compression": {"n": 2000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4},
-                 "brazilian": {"n": 2000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4}},
-    "accurate": {"compression": {"n": 4000, "dt_safety": 0.5, "strain_rate": 0.25, "damping": 0.4},
-                 "brazilian": {"n": 4000, "dt_safety": 0.5, "strain_rate": 0.25, "damping": 0.4}},
-    "lab": {"compression": {"diameter": 0.150, "n": None}, "brazilian": {"diameter": 0.150, "n": None}},
+    "fast": {"compression": {"n": 2000, "dt_safety": 0.8, "strain_rate": 2.0, "damping": 0.4, "fast_start": FAST_START},
+             "brazilian": {"n": 2000, "dt_safety": 0.8, "strain_rate": 2.0, "damping": 0.4, "fast_start": FAST_START}},
+    "balanced": {"compression": {"n": 2000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4, "fast_start": FAST_START},
+                 "brazilian": {"n": 2000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4, "fast_start": FAST_START}},
+    "accurate": {"compression": {"n": 4000, "dt_safety": 0.5, "strain_rate": 0.25, "damping": 0.4, "fast_start": FAST_START},
+                 "brazilian": {"n": 4000, "dt_safety": 0.5, "strain_rate": 0.25, "damping": 0.4, "fast_start": FAST_START}},
+    "lab": {"compression": {"diameter": 0.150, "n": None, "fast_start": FAST_START},
+            "brazilian": {"diameter": 0.150, "n": None, "fast_start": FAST_START}},
 }
 DEFAULT_PRESET = "balanced"
 
@@ -205,6 +216,10 @@ class Params:
     # loading
     strain_rate: float = 0.5  # 1/s: platen closing speed / (H or D)
     strain_rate_source: str = None  # set by resolve when no strain_rate is given: the preset's rate, or its size-scaled one (size_scaled_rate)
+    fast_start: float = 1.0  # platens this many times faster than strain_rate until damage begins (loading.py); 1: a constant rate
+    fast_start_source: str = None  # set by resolve when a preset gave fast_start (then capped to the specimen, loading.max_fast_start)
+    fast_start_until: float = 2e-4  # the fraction of the initial bonds damaged that ends a fast start (at least one bond)
+    fast_start_ramp: float = 2.0  # wave transits of the loaded length over which a fast start slows to strain_rate
     damping: float = 0.4  # NewtonIntegrator.damping = alpha of the paper's eq. (9)
     dt_safety: float = 0.8  # dt = dt_safety * stable_fraction(bond_range) * PWaveTimeStep (scene.py)
     platen_young: float = 200e9
@@ -311,6 +326,11 @@ def resolve(**kw):
     _validate(p)
     if kw.get("strain_rate") is None and not (cal and "strain_rate" in cal["model"]):
         _size_rate(p, preset or DEFAULT_PRESET)
+    if kw.get("fast_start") is None:
+        if cal:  # a calibrated grade runs as it was calibrated: at a constant rate (calibrate.run_one)
+            p.fast_start = 1.0
+        elif p.fast_start != 1:
+            p.fast_start_source = f"the {preset or DEFAULT_PRESET} preset"
     return p
 
 
@@ -357,6 +377,15 @@ def _validate(p):
         raise ParamError(f"damping (--damping) must be in [0, 1), got {p.damping}")
     if p.size_spread >= 0.5:
         raise ParamError(f"size_spread (--size-spread) must be in [0, 0.5), got {p.size_spread}")
+    _positive(p, ["fast_start"])
+    _positive(p, ["fast_start_ramp"], allow_zero=True)
+    if p.fast_start < 1:
+        raise ParamError(f"fast_start ({cli_flag('fast_start')}) must be >= 1 (how many times faster than the strain rate the "
+                         f"platens close until damage begins; 1: a constant rate), got {p.fast_start!r}")
+    _positive(p, ["fast_start_until"])
+    if p.fast_start_until >= 1:
+        raise ParamError(f"fast_start_until ({cli_flag('fast_start_until')}) must be in (0, 1) (a fraction of the initial bonds), "
+                         f"got {p.fast_start_until!r}")
     if not 0 < p.stop_fraction < 1:
         raise ParamError(f"stop_fraction (--stop-fraction) must be in (0, 1), got {p.stop_fraction}")
     if p.bond_range < 1:

@@ -95,7 +95,7 @@ CANDIDATES = {
 }
 
 
-STUDY_LOADING = {"strain_rate": 0.5, "dt_safety": 0.8, "damping": 0.4}
+STUDY_LOADING = {"strain_rate": 0.5, "dt_safety": 0.8, "damping": 0.4, "fast_start": 1.0}
 
 
 PERIODIC_TESTS = ("compression_periodic", "tension_periodic")  # periodic.TESTS: no platens, so no __pf in the run name

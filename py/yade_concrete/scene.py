@@ -29,7 +29,7 @@ import time
 
 import numpy as np
 
-from . import measure, params as P, specimen
+from . import loading, measure, params as P, specimen
 
 _current = None  # the LabTest the PyRunner samples
 
@@ -165,13 +165,25 @@ class LabTest:
         self.bond_l2, self.bond_kn = l2, kn
         self.coordination = 2.0 * len(self.pairs) / n
         O.dt = p.dt_safety * stable_fraction(p.bond_range) * utils.PWaveTimeStep()
-        # platens move at the set speed (displacement control), towards each other
-        v = 0.5 * p.strain_rate * self.L0
-        vel = [0, 0, 0]
-        vel[self.axis] = v
-        O.bodies[self.platens[0]].state.vel = tuple(vel)
-        vel[self.axis] = -v
-        O.bodies[self.platens[1]].state.vel = tuple(vel)
+        # platens move at the set speed (displacement control), towards each other; a fast start (loading.py) runs
+        # them p.fast_start times faster until damage begins, then ramps them down to p.strain_rate
+        self.onset_bonds = loading.onset_count(len(self.pairs), p.fast_start_until)
+        self.transit = loading.transit_time(self.L0, p.young, p.density, float(pk["porosity"]))
+        if p.fast_start > 1 and p.strain_rate * p.fast_start * self.transit > loading.MAX_STRAIN_PER_TRANSIT:
+            cap = loading.max_fast_start(p.strain_rate, self.transit)
+            if p.fast_start_source is None:  # asked for: an error, before anything runs
+                raise P.ParamError(f"fast_start ({P.cli_flag('fast_start')}) {p.fast_start:g} at {p.strain_rate:g}/s closes the platens by "
+                                   f"{p.strain_rate * p.fast_start * self.transit:.2e} of strain per wave transit of this specimen "
+                                   f"({self.transit * 1e6:.1f} us); above {loading.MAX_STRAIN_PER_TRANSIT:.1e} the elastic part is a wave and E "
+                                   f"is wrong (bench/tradeoff/fast_start.md): use {P.cli_flag('fast_start')} {cap:g} or less here")
+            if verbose:
+                print(f"[yade-concrete] {p.fast_start_source}'s fast start {p.fast_start:g} capped to {cap:g} at {p.strain_rate:g}/s "
+                      f"(at most {loading.MAX_STRAIN_PER_TRANSIT:.1e} of strain per wave transit)", flush=True)
+            p.fast_start_source += f", capped from {p.fast_start:g}"
+            p.fast_start = cap
+        self.ramp_steps = int(round(p.fast_start_ramp * self.transit / O.dt))
+        self.onset_step = self.onset_strain = None  # where the fast start ended (damage began); None while it runs
+        self.set_rate(loading.fast_start_rate(p.strain_rate, p.fast_start, None, self.ramp_steps))
         self.iter0 = O.iter
         self.t_wall0 = time.time()
         self.t_print = self.t_wall0
@@ -205,6 +217,45 @@ class LabTest:
             # and 24 GB, session 9). The multiblock path tests the rank only in parallelMode.
             O.engines = O.engines + [w.VTKRecorder(iterPeriod=p.vtk, fileName=os.path.join(self.out.path, "vtk", "snap-"), recorders=rec,
                                                    multiblock=True, label="vtk")]
+
+    def set_rate(self, rate):
+        """Move the platens towards each other at `rate` (1/s) of the initial loaded length. The sampler's period
+        follows (sample_period): samples stay sample_every steps of the test's own rate apart in strain."""
+        from yade import O
+
+        self.rate = rate
+        for e in O.engines:
+            if getattr(e, "label", "") == "sampler":
+                e.iterPeriod = loading.sample_period(self.p.sample_every, self.p.strain_rate, rate)
+        v = 0.5 * rate * self.L0
+        vel = [0, 0, 0]
+        vel[self.axis] = v
+        O.bodies[self.platens[0]].state.vel = tuple(vel)
+        vel[self.axis] = -v
+        O.bodies[self.platens[1]].state.vel = tuple(vel)
+
+    def damaged_bonds(self, broken):
+        """Initial bonds damaged so far, for the end of a fast start: the broken ones; for CpmMat, whose damage
+        grows gradually, every bond with omega > 0."""
+        if self.p.law != "cpm":
+            return broken
+        from yade import O
+
+        ps = self.pair_set
+        return sum(1 for I in O.interactions if I.isReal and (I.id1, I.id2) in ps and I.phys.omega > 0)
+
+    def _fast_start(self, row):
+        """The platens' rate after this sample (loading.fast_start_rate); records where damage began."""
+        from yade import O
+
+        p = self.p
+        if self.onset_step is None and self.damaged_bonds(row["broken_total"]) >= self.onset_bonds:
+            self.onset_step, self.onset_strain = O.iter, row["strain"]
+        # the rate of the coming sample period: the ramp's value at its end
+        since = None if self.onset_step is None else O.iter - self.onset_step + loading.sample_period(p.sample_every, p.strain_rate, self.rate)
+        r = loading.fast_start_rate(p.strain_rate, p.fast_start, since, self.ramp_steps)
+        if r != self.rate:
+            self.set_rate(r)
 
     # ---- bonds ------------------------------------------------------------------------------------------------
     def _cap_ends(self, h):
@@ -343,7 +394,8 @@ class LabTest:
         ke = utils.kineticEnergy()
         vmean = float(np.mean([O.bodies[int(i)].state.vel.norm() for i in self.ids]))
         row = dict(step=O.iter, time=O.time, strain=strain, strain_gauge=gauge, stress=stress, force_1=f1, force_2=f2,
-                   broken_tension=bt, broken_shear=bs, broken_total=bt + bs, kinetic_energy=ke, mean_speed=vmean, dt=O.dt)
+                   broken_tension=bt, broken_shear=bs, broken_total=bt + bs, kinetic_energy=ke, mean_speed=vmean, dt=O.dt,
+                   strain_rate=self.rate)
         for k in SERIES_COLUMNS:
             self.series[k].append(row[k])
         if self.out is not None:
@@ -371,6 +423,8 @@ class LabTest:
             eta = el * (target / max(strain, 1e-12) - 1)
             print(f"[yade-concrete] step {O.iter} strain {strain:.3e} stress {stress/1e6:.2f} MPa peak {self.peak/1e6:.2f} MPa "
                   f"broken {bt+bs} ({(O.iter-self.iter0)/el:.0f} steps/s) ETA ~{eta:.0f} s (<= strain {target:.2e})", flush=True)
+        if not self.finished and self.rate != p.strain_rate:
+            self._fast_start(row)
 
     def finish(self, reason):
         from yade import O
@@ -417,6 +471,11 @@ class LabTest:
                      spheres_per_particle=len(self.ids) / len(self.clump_ids), bonds_per_particle=2.0 * len(self.pairs) / len(self.clump_ids))
         if p.end_cap > 0:
             s.update(end_cap=p.end_cap, bonds_capped=int(getattr(self, "capped", 0)))
+        if p.fast_start > 1:  # where the fast start ended (None: damage never began, the whole run was fast)
+            s.update(fast_start=p.fast_start, fast_start_until=p.fast_start_until, fast_start_ramp=p.fast_start_ramp,
+                     fast_start_strain_per_transit=p.strain_rate * p.fast_start * self.transit,
+                     fast_start_end_step=None if self.onset_step is None else int(self.onset_step),  # the series' step
+                     fast_start_end_strain=self.onset_strain)
         bt, bs = self.broken_by_mode()
         s.update(bonds_broken=bt + bs, bonds_broken_tension=bt, bonds_broken_shear=bs)
         s["E_voigt_GPa"] = measure.voigt_modulus(self.bond_kn, self.bond_l2, self.volume, p.poisson) / 1e9
@@ -446,7 +505,7 @@ def stable_fraction(bond_range):
 
 
 SERIES_COLUMNS = ["step", "time", "strain", "strain_gauge", "stress", "force_1", "force_2", "broken_tension", "broken_shear",
-                  "broken_total", "kinetic_energy", "mean_speed", "dt"]
+                  "broken_total", "kinetic_energy", "mean_speed", "dt", "strain_rate"]
 
 
 def build(test="compression", out=None, verbose=True, **kw):
@@ -561,6 +620,12 @@ def resume(folder, verbose=True):
         state = pickle.load(f)
     t = LabTest.__new__(LabTest)
     t.__dict__.update(state)
+    # a checkpoint written before the fast start (loading.py) existed: a constant rate, no strain_rate column
+    t.__dict__.setdefault("rate", t.p.strain_rate)
+    for k, v in dict(onset_bonds=1, ramp_steps=0, onset_step=None, onset_strain=None).items():
+        t.__dict__.setdefault(k, v)
+    for k in SERIES_COLUMNS:
+        t.series.setdefault(k, [t.p.strain_rate if k == "strain_rate" else math.nan] * len(t.series["step"]))
     t.verbose = verbose
     O.load(sc)
     if O.iter != state["_iter"]:

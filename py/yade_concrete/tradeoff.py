@@ -149,6 +149,82 @@ def qs_fit_rate(row, fit, tol_pct=QS_TOL_PCT):
     return float(min(r, r1))
 
 
+# the fast start (loading.py, Params.fast_start): the platens FS_FACTORS times faster until damage begins, each run
+# paired with the same point and seed at a constant rate. Its points: the speed presets' own (3 seeds) and the slowest
+# rate of the quasi-static study at 4,000 spheres (2 seeds); FS_LARGE adds the larger sizes, where the rate matters
+# most, at some factors only (the costliest runs).
+FS_FACTORS = [4, 8, 16]
+FS_LARGE = {10000: [8], 20000: [8]}
+FS_TOL_SHARE = 0.5  # a preset's fast start may take at most this share of its tolerance (fs_choice)
+
+
+def fs_points(test="compression", seeds=(1, 2, 3)):
+    """{label: (fields at a constant rate, seeds, factors)} of the fast-start study of `test`."""
+    out = {}
+    for name in SPEED_PRESETS:
+        out[name] = ({k: P.preset_fields(name, test)[k] for k in BASE}, tuple(seeds), FS_FACTORS)
+    out["n4000"] = (dict(BASE, n=4000, strain_rate=qs_rates(4000)[0]), tuple(seeds[:2]), FS_FACTORS)
+    for n, factors in FS_LARGE.items():
+        out[f"n{n}"] = (dict(BASE, n=n, strain_rate=qs_rates(n)[0]), tuple(seeds[:2]), factors)
+    return out
+
+
+def fs_runs(test="compression", seeds=(1, 2, 3), labels=None):
+    """(test, fields, seed) of the study: each point at a constant rate and with each fast start, cheapest first."""
+    out = []
+    for lab, (f, ss, factors) in fs_points(test, seeds).items():
+        if labels and lab not in labels:
+            continue
+        for s in ss:
+            out.append((test, dict(f), s))
+            out += [(test, dict(f, fast_start=float(x)), s) for x in factors]
+    return sorted(out, key=lambda p: cost_estimate(p) / (p[1].get("fast_start", 1.0) ** 0.5))
+
+
+def fast_start_study(recs, test="compression", seeds=(1, 2, 3)):
+    """[{label, fields, fast_start, seeds, <strength> (constant, fast), diff_pct, E_diff_pct, steps (constant, fast),
+    steps_saved_pct, end_pct, strain_per_transit}] from the kept runs: paired means over the seeds run both ways; end_pct is
+    where the fast start ended, in % of the peak strain (mean). A point without both runs is left out."""
+    k_s = KEYS[test][0]
+    rows = []
+    for lab, (f, ss, factors) in fs_points(test, seeds).items():
+        const = {r["seed"]: r for r in recs if r["test"] == test and r["fields"] == f and r.get(k_s)}
+        for x in factors:
+            fast = {r["seed"]: r for r in recs if r["test"] == test and r["fields"] == dict(f, fast_start=float(x)) and r.get(k_s)}
+            both = sorted(set(const) & set(fast))
+            if not both:
+                continue
+
+            def m(d, k):
+                v = [d[s][k] for s in both if d[s].get(k) is not None]
+                return statistics.mean(v) if v else None
+
+            row = dict(label=lab, fields=f, fast_start=float(x), seeds=both, constant=m(const, k_s), fast=m(fast, k_s),
+                       steps_constant=m(const, "steps"), steps_fast=m(fast, "steps"))
+            row["diff_pct"] = 100 * (row["fast"] / row["constant"] - 1)
+            row["spread_pct"] = 100 * statistics.stdev([const[s][k_s] for s in both]) / row["constant"] if len(both) > 1 else None
+            if "E_GPa" in KEYS[test]:
+                row["E_diff_pct"] = 100 * (m(fast, "E_GPa") / m(const, "E_GPa") - 1)
+            row["steps_saved_pct"] = 100 * (1 - row["steps_fast"] / row["steps_constant"])
+            ends = [fast[s]["fast_start_end_strain"] / fast[s]["eps_peak"] for s in both
+                    if fast[s].get("fast_start_end_strain") and fast[s].get("eps_peak")]
+            row["end_pct"] = 100 * statistics.mean(ends) if ends else None
+            row["strain_per_transit"] = m(fast, "fast_start_strain_per_transit")
+            rows.append(row)
+    return rows
+
+
+def fs_choice(rows, tol_pct):
+    """The largest factor of the study that was run at every point of `rows` (every test's) and moved the strength by at
+    most FS_TOL_SHARE x tol_pct, and E by at most FS_TOL_SHARE x max(tol_pct, 5 %), at each; 1.0 (no fast start) if none."""
+    points = {(r["test"], r["label"]) for r in rows}
+    ok = [x for x in FS_FACTORS
+          if {(r["test"], r["label"]) for r in rows if r["fast_start"] == x} == points
+          and all(abs(r["diff_pct"]) <= FS_TOL_SHARE * tol_pct and abs(r.get("E_diff_pct") or 0) <= FS_TOL_SHARE * max(tol_pct, 5.0)
+                  for r in rows if r["fast_start"] == x)]
+    return float(max(ok)) if ok else 1.0
+
+
 def qs_name(test):
     """The study's file name in bench/tradeoff/ (without .json / .md): quasi_static (compression), quasi_static_<test>."""
     return "quasi_static" + ("" if test == "compression" else f"_{test}")
@@ -246,10 +322,14 @@ def run_point(test, fields, seed, grade="C25", results="bench/tradeoff"):
 
     t0 = time.time()
     # the sweep measures the provisional set (the paper's law): a calibration/<grade>.json must not change its points
-    t = scene.build(test=test, grade=grade, seed=seed, plots=False, progress=False, verbose=False, calibration=P.PROVISIONAL_NAME, **fields)
+    # a point without fast_start runs at a constant rate (as every point did before it existed), whatever the presets say
+    t = scene.build(test=test, grade=grade, seed=seed, plots=False, progress=False, verbose=False, calibration=P.PROVISIONAL_NAME,
+                    **dict({"fast_start": 1.0}, **fields))
     s = scene.run(t)
     rec = dict(test=test, grade=grade, seed=seed, fields=fields, wall_total_s=time.time() - t0,
                **{k: s.get(k) for k in ("fc_MPa", "ft_MPa", "E_GPa", "eps_peak", "steps", "wall_s", "n_particles", "stop_reason")})
+    if fields.get("fast_start", 1.0) > 1:
+        rec.update({k: s.get(k) for k in ("fast_start_end_strain", "fast_start_strain_per_transit")})
     os.makedirs(results, exist_ok=True)
     output.write_json(path, rec)
     return rec

@@ -25,6 +25,8 @@ def _run(tmp, test, out, extra, threads="-j1", timeout=240):
     from yade_concrete.mpi import OMPI_LOOPBACK
 
     env = dict(os.environ, **OMPI_LOOPBACK, OMPI_MCA_mpi_yield_when_idle="1")
+    if "--mpi" not in extra:  # --mpi runs at a constant rate (without the preset's fast start): the serial reference too
+        extra = extra + ["--fast-start", "1"]
     cmd = [LAUNCHER, threads, "-n", "-x", os.path.join(REPO, "scripts", f"{test}.py"), "--n", "300", "--seed", "1", "--out", out,
            "--no-plots", "--calibration", "provisional"] + extra  # the paper's law: a calibrated grade's confinement is not for MPI
     p = subprocess.Popen(cmd, cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, start_new_session=True)
@@ -51,6 +53,7 @@ def test_compression_two_workers(tmp_path):
     ser, _ = _run(tmp, "compression", "serial", ["--strain-rate", "2.0"])  # 4x the default rate: ~3,500 steps
     res, log = _run(tmp, "compression", "mpi2", ["--strain-rate", "2.0", "--mpi", "2"])
     m = res["mpi"]
+    assert "a constant rate, without the balanced preset's fast start" in log and "fast_start" not in res
     assert m["workers"] == 2 and sum(m["spheres_per_worker"]) == 300
     assert m["bonds_serial"] == ser["bonds_initial"] == m["bonds_mpi"] and m["bonds_missing"] == 0 and m["bonds_extra"] == 0
     assert m["bonds_across_borders"] > 50  # the cut through the specimen crosses bonds; they exist on both workers

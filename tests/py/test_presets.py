@@ -6,9 +6,13 @@ from yade_concrete import params as P
 
 @pytest.mark.parametrize("test", P.TESTS)
 def test_default_is_balanced(test):
-    p = P.resolve(test=test)
+    p = P.resolve(test=test, calibration="provisional")
     for k, v in P.PRESETS["balanced"][test].items():
         assert getattr(p, k) == v, k
+    # a calibrated grade too, but at a constant rate (as it was calibrated: test_loading.py)
+    q = P.resolve(test=test)
+    for k, v in P.PRESETS["balanced"][test].items():
+        assert getattr(q, k) == (1.0 if k == "fast_start" and q.calibrated else v), k
 
 
 @pytest.mark.parametrize("test", P.TESTS)

@@ -223,7 +223,8 @@ def test_stock_laws_build_and_load(law):
     import yade_concrete
     from yade import O
 
-    t = yade_concrete.compression(grade="C25", n=N_SMALL, seed=3, law=law, progress=False, verbose=False)
+    # a constant rate: 1,000 steps of a fast start would reach 8x the strain, past the first damage
+    t = yade_concrete.compression(grade="C25", n=N_SMALL, seed=3, law=law, progress=False, verbose=False, fast_start=1.0)
     names = {type(f).__name__ for e in O.engines if type(e).__name__ == "InteractionLoop" for f in e.geomDispatcher.functors + e.physDispatcher.functors + e.lawDispatcher.functors}
     if law == "cohfrict":
         assert "Ig2_Sphere_Sphere_ScGeom6D" in names and "Law2_ScGeom6D_CohFrictPhys_CohesionMoment" in names

@@ -1,0 +1,59 @@
+"""The platens' strain rate during a test: constant, or a fast start (plain functions, no YADE).
+
+A fast start closes the platens `fast_start` times faster than the test's strain rate while the specimen is still
+elastic, and slows them to the strain rate once damage begins: when `fast_start_until` of the initial bonds are
+damaged (at least one). The slow-down is a linear ramp over `fast_start_ramp` wave transits of the loaded length,
+so that no unloading wave runs through the specimen. The peak is then reached at the test's own rate. The sampler
+runs as many times more often as the platens are faster (sample_period): a sample every sample_every steps' worth of
+strain at the test's rate, so that the fast start ends within that strain of the first damage, and the elastic part of
+the series (the chord modulus) keeps its resolution.
+
+This is the lab's practice too: ASTM C39 allows a higher loading rate during the first half of the anticipated
+loading, provided the designated rate holds over the latter half. Measured (`scripts/tradeoff.py --fast-start`,
+bench/tradeoff/fast_start.md, bench/README.md "Session 14"): at 8x, fc' and ft stayed within 0.8 % of the constant
+rate's (the same seeds; their seed spreads are 0.5-1.9 %) and E within 1.8 %, at 2,000-20,000 spheres, with 45-61 %
+fewer steps. The rate matters only where bonds break: the fast start ends at 51-59 % of the peak strain in
+compression and 56-70 % in splitting.
+"""
+import math
+
+
+def onset_count(bonds, fraction):
+    """Damaged bonds (of `bonds` initial ones) that end a fast start: fraction x bonds, at least 1."""
+    return max(1, int(math.ceil(fraction * bonds)))
+
+
+def transit_time(length, young, density, porosity):
+    """Time a bar wave takes over `length` of a bonded packing: length / sqrt(young / (density (1 - porosity))).
+
+    young stands for the specimen's modulus (the grades' young is set so that the macroscopic chord modulus is near
+    it, params.py) and density (1 - porosity) is the specimen's bulk density."""
+    return length / math.sqrt(young / (density * (1.0 - porosity)))
+
+
+def fast_start_rate(rate, factor, steps_since_onset, ramp_steps):
+    """The strain rate of a fast start: rate x factor before damage began (steps_since_onset None), then linearly
+    down to `rate` over ramp_steps steps, then `rate`. factor 1 is a constant rate."""
+    if steps_since_onset is None:
+        return rate * factor
+    if ramp_steps <= 0 or steps_since_onset >= ramp_steps:
+        return rate
+    return rate + (factor - 1.0) * rate * (1.0 - steps_since_onset / ramp_steps)
+
+
+def sample_period(sample_every, rate, current):
+    """Steps between samples while the platens run at `current` (a fast start): sample_every x rate / current, at least 1,
+    so that a sample comes every sample_every steps' worth of strain at the test's own rate."""
+    return max(1, int(round(sample_every * rate / current)))
+
+
+# The fast platens may close at most this much strain per bar-wave transit of the loaded length (rate x fast_start x
+# transit_time). Measured (bench/tradeoff/fast_start.md): 3.1e-4 moved fc' by at most 0.5 % and E by 1.8 %; 4.9e-4
+# moved ft by +1.9 %; 6.2e-4 left fc' within 0.6 % but E 44 % low: the specimen no longer follows the platens, and the
+# elastic part of the curve is that of a wave.
+MAX_STRAIN_PER_TRANSIT = 3.2e-4
+
+
+def max_fast_start(rate, transit):
+    """The largest fast start (1 decimal, at least 1) whose platens close at most MAX_STRAIN_PER_TRANSIT per transit."""
+    return max(1.0, math.floor(10 * MAX_STRAIN_PER_TRANSIT / (rate * transit)) / 10)

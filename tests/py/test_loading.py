@@ -1,0 +1,196 @@
+"""The fast start (loading.py): platens fast until damage begins, then a ramp down to the test's rate.
+
+Answers known independently: the rate schedule computed by hand, the platens' speed and the strain per sample from
+the kinematics (v = rate L0 / 2 per platen, strain increment = rate dt steps), the bar-wave transit time from
+sqrt(E / rho) by hand, and the end of the fast start read off the series' own bond counts."""
+import math
+import os
+
+import numpy as np
+import pytest
+
+from yade_concrete import loading, params as P
+
+
+def test_rate_schedule_by_hand():
+    # before damage: 8 x 0.25/s; halfway down a 1000-step ramp: 0.25 + 7 x 0.25 x 0.5 = 1.125; after it: 0.25
+    assert loading.fast_start_rate(0.25, 8, None, 1000) == 2.0
+    assert loading.fast_start_rate(0.25, 8, 0, 1000) == 2.0
+    assert loading.fast_start_rate(0.25, 8, 500, 1000) == pytest.approx(1.125, rel=1e-15)
+    assert loading.fast_start_rate(0.25, 8, 1000, 1000) == 0.25
+    assert loading.fast_start_rate(0.25, 8, 5000, 1000) == 0.25
+    assert loading.fast_start_rate(0.25, 8, 0, 0) == 0.25  # no ramp: straight down
+    for since in (None, 0, 10, 10**6):
+        assert loading.fast_start_rate(0.5, 1, since, 100) == 0.5  # factor 1 = a constant rate, exactly
+
+
+def test_onset_count_and_transit_time_by_hand():
+    assert loading.onset_count(26277, 2e-4) == 6  # ceil(5.2554)
+    assert loading.onset_count(100, 2e-4) == 1  # at least one bond
+    assert loading.onset_count(10000, 1e-3) == 10
+    # c = sqrt(26e9 / (2340 x 0.6)) = sqrt(18518518.5) = 4303.315 m/s; 0.1 m / c = 23.2379 us
+    assert loading.transit_time(0.1, 26e9, 2340.0, 0.4) == pytest.approx(0.1 / 4303.3148, rel=1e-6)
+
+
+@pytest.mark.parametrize("field,value,needle", [
+    ("fast_start", 0.5, "fast_start (--fast-start) must be >= 1"),
+    ("fast_start", 0.0, "fast_start (--fast-start) must be a finite positive"),
+    ("fast_start", float("nan"), "fast_start (--fast-start) must be a finite positive"),
+    ("fast_start_until", 0.0, "fast_start_until (--fast-start-until) must be a finite positive"),
+    ("fast_start_until", 1.0, "fast_start_until (--fast-start-until) must be in (0, 1)"),
+    ("fast_start_ramp", -1.0, "fast_start_ramp (--fast-start-ramp) must be a finite non-negative"),
+])
+def test_bad_fast_start_named(field, value, needle):
+    with pytest.raises(P.ParamError, match=needle.replace("(", r"\(").replace(")", r"\)")):
+        P.resolve(test="compression", n=400, calibration="provisional", **{field: value})
+
+
+@pytest.fixture(scope="module")
+def runs(private_packing_cache):
+    import yade_concrete
+    from yade import O
+
+    out = {}
+    for name, fs in (("fast", 4.0), ("constant", 1.0)):
+        t = yade_concrete.compression(grade="C25", n=400, seed=3, strain_rate=1.0, fast_start=fs, progress=False, verbose=False,
+                                      calibration="provisional")
+        speed0 = abs(O.bodies[t.platens[0]].state.vel[t.axis])
+        res = yade_concrete.run(t)
+        out[name] = dict(res=res, series={k: np.array(v, float) for k, v in t.series.items()}, L0=t.L0, dt=O.dt, speed0=speed0,
+                         bonds=len(t.pairs), ramp_steps=t.ramp_steps, every=t.p.sample_every, p=t.p)
+        O.reset()
+    return out
+
+
+def test_platens_fast_then_at_the_rate(runs):
+    d = runs["fast"]
+    s, res, rate = d["series"], d["res"], 1.0
+    assert d["speed0"] == pytest.approx(0.5 * 4.0 * rate * d["L0"], rel=1e-12)  # each platen: rate x L0 / 2
+    # a row's strain_rate is the platens' rate over the sample period it ends
+    onset = loading.onset_count(d["bonds"], 2e-4)
+    k = int(np.argmax(s["broken_total"] >= onset))  # the sample at which damage began
+    assert k > 3 and (s["strain_rate"][:k + 1] == 4.0 * rate).all() and s["strain_rate"][k + 1] < 4.0 * rate
+    assert res["fast_start_end_strain"] == s["strain"][k] and res["fast_start_end_step"] == int(s["step"][k])
+    # the sampler runs 4x as often while the platens are 4x faster: 25 steps apart, then 100
+    dstep, dstrain = np.diff(s["step"]), np.diff(s["strain"])
+    assert (dstep[1:k] == 25).all()
+    # strain per sample from the kinematics: the platens close at 4 x rate x L0 over 25 steps of dt, the same strain
+    # as 100 steps at the rate
+    assert dstrain[1:k] == pytest.approx(4.0 * rate * d["dt"] * 25, rel=1e-6)
+    assert 4.0 * rate * d["dt"] * 25 == pytest.approx(rate * d["dt"] * d["every"], rel=1e-15)
+    # the ramp: 2 bar-wave transits of L0 at sqrt(young / (density (1 - porosity))), by hand
+    c = math.sqrt(d["p"].young / (d["p"].density * (1 - res["porosity"])))
+    assert d["ramp_steps"] == round(2 * d["L0"] / c / d["dt"])
+    # the ramp: the rate falls monotonically from 4x to 1x, within ramp_steps (+ one sample period) of the onset
+    after = s["step"] >= s["step"][k] + d["ramp_steps"] + d["every"]
+    j = int(np.argmax(after))
+    assert after.any() and j < len(dstrain) - 1, "the run goes on past the ramp"
+    ramp = s["strain_rate"][k + 1:j]
+    assert (np.diff(ramp) <= 0).all() and (ramp > rate).any() and (ramp >= rate).all()
+    assert (s["strain_rate"][j:] == rate).all() and (dstep[j:] == d["every"]).all()
+    assert dstrain[j + 1:] == pytest.approx(rate * d["dt"] * d["every"], rel=1e-6)
+    assert res["i_peak"] > j, "the peak is reached at the test's own rate"
+
+
+def test_fast_start_keeps_the_peak_and_saves_steps(runs):
+    """Same specimen and rate: a 4x fast start until the first bond breaks ends well before the peak, so fc' and E
+    stay within the run-to-run scatter of a 400-sphere specimen (measured by this pair: fc' +1.4 %, E -0.6 %, 41 %
+    fewer steps; bench/README.md session 14 for the studied sizes, paired over seeds)."""
+    f, c = runs["fast"]["res"], runs["constant"]["res"]
+    assert f["fc_MPa"] == pytest.approx(c["fc_MPa"], rel=0.02)
+    assert f["E_GPa"] == pytest.approx(c["E_GPa"], rel=0.03)
+    assert f["steps"] < 0.9 * c["steps"]
+    assert "fast_start" not in c and np.all(runs["constant"]["series"]["strain_rate"] == 1.0)
+
+
+def _rec(test, fields, seed, **kw):
+    return dict(test=test, fields=dict(fields), seed=seed, **kw)
+
+
+def test_fast_start_study_pairs_seeds_and_choice_by_hand():
+    from yade_concrete import tradeoff as T
+
+    bal = T.fs_points("compression")["balanced"][0]
+    assert bal == {"n": 2000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4}  # the constant-rate fields of the preset
+    recs = [_rec("compression", bal, 1, fc_MPa=30.0, E_GPa=25.0, steps=6000, wall_s=10.0),
+            _rec("compression", bal, 2, fc_MPa=31.0, E_GPa=25.0, steps=6200, wall_s=12.0),
+            _rec("compression", bal, 3, fc_MPa=99.0, E_GPa=99.0, steps=1, wall_s=1.0),  # no fast-start partner: left out
+            _rec("compression", dict(bal, fast_start=8.0), 1, fc_MPa=30.15, E_GPa=25.5, steps=3000, wall_s=5.0,
+                 fast_start_end_strain=0.001, eps_peak=0.0016),
+            _rec("compression", dict(bal, fast_start=8.0), 2, fc_MPa=31.15, E_GPa=25.5, steps=3100, wall_s=6.0,
+                 fast_start_end_strain=0.001, eps_peak=0.0016)]
+    (r,) = T.fast_start_study(recs, "compression")
+    assert r["label"] == "balanced" and r["fast_start"] == 8.0 and r["seeds"] == [1, 2]
+    assert r["constant"] == pytest.approx(30.5) and r["fast"] == pytest.approx(30.65)
+    assert r["diff_pct"] == pytest.approx(100 * 0.15 / 30.5)  # +0.4918 %
+    assert r["E_diff_pct"] == pytest.approx(2.0)
+    assert r["steps_saved_pct"] == pytest.approx(100 * (1 - 3050 / 6100))  # 50 %
+    assert r["end_pct"] == pytest.approx(62.5)
+    rows = [dict(r, test="compression")]
+    assert T.fs_choice(rows, 2.0) == 8.0  # +0.49 % <= 1 %, E +2 % <= 2.5 %
+    assert T.fs_choice(rows, 0.5) == 1.0  # +0.49 % > 0.25 %: no fast start
+    # a factor must have been run at every point of the study: 8 was not run at the second point
+    rows.append(dict(r, test="brazilian", label="n4000", fast_start=4.0, diff_pct=0.1, E_diff_pct=None))
+    assert T.fs_choice(rows, 2.0) == 1.0
+
+
+def test_too_fast_a_fast_start_is_refused_by_name(tmp_path, capsys, private_packing_cache):
+    """8/s x 16 at n 400: 128/s over a wave transit of ~12 us is ~1.5e-3 of strain, 5x the limit: an error that names
+    the option and the largest factor allowed, before anything runs or is written."""
+    from yade_concrete import cli
+
+    out = str(tmp_path / "run")
+    with pytest.raises(SystemExit) as e:
+        cli.main("compression", ["--calibration", "provisional", "--n", "400", "--strain-rate", "8", "--fast-start", "16", "--out", out, "--no-plots"])
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert "fast_start (--fast-start) 16 at 8/s" in err and "per wave transit" in err and "use --fast-start" in err
+    assert not os.path.exists(out)
+
+
+def test_a_presets_fast_start_is_capped_to_the_specimen(monkeypatch, private_packing_cache):
+    import yade_concrete
+    from yade import O
+
+    monkeypatch.setitem(P.PRESETS["balanced"]["compression"], "fast_start", 16.0)
+    t = yade_concrete.compression(grade="C25", n=400, seed=3, strain_rate=8.0, progress=False, verbose=False, calibration="provisional")
+    p = t.p
+    T = t.L0 / math.sqrt(p.young / (p.density * (1 - float(t.pk["porosity"]))))  # the bar-wave transit, by hand
+    assert t.transit == pytest.approx(T, rel=1e-12)
+    cap = p.fast_start
+    assert 1 < cap < 16 and round(10 * cap) == 10 * cap  # one decimal
+    assert 8.0 * cap * T <= loading.MAX_STRAIN_PER_TRANSIT < 8.0 * (cap + 0.1) * T
+    assert "balanced preset" in p.fast_start_source and "capped from 16" in p.fast_start_source
+    assert abs(O.bodies[t.platens[0]].state.vel[t.axis]) == pytest.approx(0.5 * 8.0 * cap * t.L0, rel=1e-12)
+
+
+def test_the_presets_fast_start_and_its_limit_match_the_kept_study():
+    """params.FAST_START is tradeoff.fs_choice of the kept study (bench/tradeoff/fast_start.json) at the balanced
+    preset's 2 %; loading.MAX_STRAIN_PER_TRANSIT lies between the fastest start that kept every measure within half
+    that tolerance and the slowest one that did not."""
+    import json
+
+    from yade_concrete import tradeoff as T
+
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "bench", "tradeoff", "fast_start.json")
+    with open(path) as f:
+        rows = json.load(f)
+    assert T.fs_choice(rows, 2.0) == P.FAST_START == 8.0
+    for name in ("fast", "balanced", "accurate", "lab"):
+        for test in P.TESTS:
+            assert P.PRESETS[name][test]["fast_start"] == P.FAST_START
+    ok = [r["strain_per_transit"] for r in rows if abs(r["diff_pct"]) <= 1.0 and abs(r.get("E_diff_pct") or 0) <= 2.5]
+    bad = [r["strain_per_transit"] for r in rows if not (abs(r["diff_pct"]) <= 1.0 and abs(r.get("E_diff_pct") or 0) <= 2.5)]
+    assert bad and max(ok) <= loading.MAX_STRAIN_PER_TRANSIT < min(bad)
+
+
+def test_a_calibrated_grade_runs_at_a_constant_rate_unless_asked():
+    cal = os.path.join(P.calibration_dir(), "C25.json")
+    if not os.path.isfile(cal):
+        pytest.skip("no calibration/C25.json")
+    p = P.resolve(test="compression", grade="C25")
+    assert p.calibrated and p.fast_start == 1.0 and p.fast_start_source is None
+    assert P.resolve(test="compression", grade="C25", fast_start=8.0).fast_start == 8.0
+    q = P.resolve(test="compression", grade="C25", calibration="provisional")
+    assert q.fast_start == P.FAST_START and q.fast_start_source == "the balanced preset"
+    assert P.resolve(test="compression", grade="C25", calibration="provisional", preset="accurate").fast_start_source == "the accurate preset"

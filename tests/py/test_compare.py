@@ -120,7 +120,8 @@ def _snapshot(law):
     import yade_concrete
 
     t = yade_concrete.compression(grade="C25", n=N_PACK, seed=1, law=law, progress=False, verbose=False, plots=False,
-                                   calibration="provisional")  # the paper's law, which CohFrictMat is term by term
+                                   calibration="provisional",  # the paper's law, which CohFrictMat is term by term
+                                   fast_start=1.0)  # the constant rate of the measurement above (8x moves 8x as far)
     for e in O.engines:
         if type(e).__name__ in ("InsertionSortCollider", "InteractionLoop"):
             e.ompThreads = 1

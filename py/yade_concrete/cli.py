@@ -27,8 +27,8 @@ def parser(test):
     ap.add_argument("--mpi", type=int, default=0, metavar="N", help="run on N MPI workers + a master through yade.mpy (docs/distributed.md)")
     ap.add_argument("--resume", default=None, metavar="FOLDER", help="continue the run in FOLDER from its last checkpoint (other options are taken from it)")
     types = {f.name: f.type for f in dataclasses.fields(P.Params)}
-    for name in ("n", "radius", "diameter", "aspect", "size_spread", "seed", "strain_rate", "fast_start", "fast_start_until", "fast_start_ramp", "damping", "young", "poisson", "friction_angle",
-                 "density", "cohesion", "tensile_strength", "bond_range", "dt_safety", "stop_fraction", "strain_limit", "sample_every",
+    for name in ("n", "radius", "diameter", "aspect", "size_spread", "seed", "strain_rate", "fast_start", "fast_start_until", "fast_start_ramp",
+                 "damping", "young", "poisson", "friction_angle", "density", "cohesion", "tensile_strength", "bond_range", "dt_safety", "stop_fraction", "strain_limit", "sample_every",
                  "platen_friction", "platen_young", "cpm_rel_ductility", "agree_tol", "checkpoint_every",
                  "confinement_factor", "confinement_cap", "weibull_modulus", "rolling_friction", "rolling_stiffness", "end_cap"):
         t = types[name]

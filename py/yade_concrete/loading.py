@@ -57,3 +57,24 @@ MAX_STRAIN_PER_TRANSIT = 3.2e-4
 def max_fast_start(rate, transit):
     """The largest fast start (1 decimal, at least 1) whose platens close at most MAX_STRAIN_PER_TRANSIT per transit."""
     return max(1.0, math.floor(10 * MAX_STRAIN_PER_TRANSIT / (rate * transit)) / 10)
+
+
+def limit_fast_start(p, transit):
+    """Hold p's fast start (Params) to MAX_STRAIN_PER_TRANSIT for a specimen of this wave transit time: a ParamError
+    naming the largest factor allowed if it was asked for (p.fast_start_source None); a preset's is capped in p, and
+    the note saying so returned. None when within the limit."""
+    if p.fast_start <= 1 or p.strain_rate * p.fast_start * transit <= MAX_STRAIN_PER_TRANSIT:
+        return None
+    from . import params as P
+
+    cap = max_fast_start(p.strain_rate, transit)
+    if p.fast_start_source is None:
+        raise P.ParamError(f"fast_start ({P.cli_flag('fast_start')}) {p.fast_start:g} at {p.strain_rate:g}/s closes the platens by "
+                           f"{p.strain_rate * p.fast_start * transit:.2e} of strain per wave transit of this specimen "
+                           f"({transit * 1e6:.1f} us); above {MAX_STRAIN_PER_TRANSIT:.1e} the elastic part is a wave and E "
+                           f"is wrong (bench/tradeoff/fast_start.md): use {P.cli_flag('fast_start')} {cap:g} or less here")
+    note = (f"{p.fast_start_source}'s fast start {p.fast_start:g} capped to {cap:g} at {p.strain_rate:g}/s "
+            f"(at most {MAX_STRAIN_PER_TRANSIT:.1e} of strain per wave transit)")
+    p.fast_start_source += f", capped from {p.fast_start:g}"
+    p.fast_start = cap
+    return note

@@ -169,18 +169,9 @@ class LabTest:
         # them p.fast_start times faster until damage begins, then ramps them down to p.strain_rate
         self.onset_bonds = loading.onset_count(len(self.pairs), p.fast_start_until)
         self.transit = loading.transit_time(self.L0, p.young, p.density, float(pk["porosity"]))
-        if p.fast_start > 1 and p.strain_rate * p.fast_start * self.transit > loading.MAX_STRAIN_PER_TRANSIT:
-            cap = loading.max_fast_start(p.strain_rate, self.transit)
-            if p.fast_start_source is None:  # asked for: an error, before anything runs
-                raise P.ParamError(f"fast_start ({P.cli_flag('fast_start')}) {p.fast_start:g} at {p.strain_rate:g}/s closes the platens by "
-                                   f"{p.strain_rate * p.fast_start * self.transit:.2e} of strain per wave transit of this specimen "
-                                   f"({self.transit * 1e6:.1f} us); above {loading.MAX_STRAIN_PER_TRANSIT:.1e} the elastic part is a wave and E "
-                                   f"is wrong (bench/tradeoff/fast_start.md): use {P.cli_flag('fast_start')} {cap:g} or less here")
-            if verbose:
-                print(f"[yade-concrete] {p.fast_start_source}'s fast start {p.fast_start:g} capped to {cap:g} at {p.strain_rate:g}/s "
-                      f"(at most {loading.MAX_STRAIN_PER_TRANSIT:.1e} of strain per wave transit)", flush=True)
-            p.fast_start_source += f", capped from {p.fast_start:g}"
-            p.fast_start = cap
+        cap_note = loading.limit_fast_start(p, self.transit)  # ParamError for an asked-for one, before anything runs
+        if cap_note and verbose:
+            print(f"[yade-concrete] {cap_note}", flush=True)
         self.ramp_steps = int(round(p.fast_start_ramp * self.transit / O.dt))
         self.onset_step = self.onset_strain = None  # where the fast start ended (damage began); None while it runs
         self.set_rate(loading.fast_start_rate(p.strain_rate, p.fast_start, None, self.ramp_steps))

@@ -11,6 +11,14 @@ strain rate and damping around a base point; errors against the most accurate po
 each run paired with the same point and seed at a constant rate: the presets' points and the slowest rate of 4,000,
 10,000 (and, at 8 only, 20,000) spheres (tradeoff.fs_points; --points runs some); writes fast_start.json and .md.
 
+    /usr/bin/python3 scripts/tradeoff.py --fast-start --grades C20,C25,C30 [--tests compression,brazilian] [--seeds 31,...,40] [--variants 8:0.5]
+
+--fast-start --grades: the fast start of the calibrated grades (calibration/<grade>.json), whose scattered bond strengths
+break from the first steps, so that a stress ends it (loading.onset_stress): their validation seeds at the presets'
+fast start, each paired with its constant-rate run kept in calibration/runs/ (tradeoff.fs_grade_pairs); writes
+fast_start_grades.json and .md. --variants: the fast starts run, as factor:load (load: Params.fast_start_load, the
+fraction of the lab strength that ends it; default the presets' factor at the default load).
+
 --quasi-static: instead, the quasi-static rate of each size of the size-scaling series, measured: the C25 test
 (compression unless --tests says otherwise) at 0.25, 0.5, 1 and 2 /s for n 1000-20000, and 0.125/s where the peak
 still moved between 0.25 and 0.5/s (tradeoff.qs_rates, QS_N; --n runs some of the sizes), each rate on the same seeds; writes quasi_static.json (compression; read by
@@ -31,7 +39,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--tests", help="default compression,brazilian (the sweep), compression (--quasi-static)")
-    ap.add_argument("--seeds", default="1,2,3")
+    ap.add_argument("--seeds", default=None, help="default 1,2,3 (--fast-start --grades: 31,...,40, tradeoff.FS_GRADE_SEEDS)")
     ap.add_argument("--grade", default="C25")
     ap.add_argument("--out", default="bench/tradeoff")
     ap.add_argument("--table-only", action="store_true", help="no runs: the table and plot from the runs kept so far")
@@ -40,14 +48,23 @@ def main():
     ap.add_argument("--n", help="--quasi-static: the sizes to run (default: all of tradeoff.QS_N)")
     ap.add_argument("--fast-start", action="store_true", help="the fast start's effect and saving (see above)")
     ap.add_argument("--points", help="--fast-start: the points to run (labels of tradeoff.fs_points; default all)")
+    ap.add_argument("--grades", help="--fast-start: instead, these calibrated grades (see above)")
+    ap.add_argument("--variants", help="--fast-start --grades: factor:load pairs (see above)")
     a = ap.parse_args()
+    if a.grades and not a.fast_start:
+        sys.exit("tradeoff.py: error: --grades goes with --fast-start")
     from yade_concrete import boot
 
     boot.boot()
     from yade_concrete import output, tradeoff
 
+    if a.seeds is None:
+        a.seeds = ",".join(map(str, tradeoff.FS_GRADE_SEEDS)) if a.grades else "1,2,3"
+
     if a.quasi_static:
         return quasi_static(a, tradeoff, output)
+    if a.fast_start and a.grades:
+        return fast_start_grades(a, tradeoff, output)
     if a.fast_start:
         return fast_start(a, tradeoff, output)
     pts = tradeoff.points(tuple((a.tests or "compression,brazilian").split(",")), tuple(int(s) for s in a.seeds.split(",")))
@@ -209,6 +226,58 @@ def fast_start(a, tradeoff, output):
                      f"{tradeoff.FS_TOL_SHARE * max(tol, 5):g} %) at each, both tests (tradeoff.fs_choice, "
                      f"{tradeoff.FS_TOL_SHARE:g} of a {tol} % tolerance): {tradeoff.fs_choice(rows, tol):g}")
     output.write_atomic(os.path.join(a.out, "fast_start.md"), "\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+def fast_start_grades(a, tradeoff, output):
+    from yade_concrete import calibrate, params as P
+
+    seeds = tuple(int(s) for s in a.seeds.split(","))
+    tests = (a.tests or "compression,brazilian").split(",")
+    grades = a.grades.split(",")
+    bad = [t for t in tests if t not in tradeoff.KEYS] + [g for g in grades if g not in P.GRADES]
+    if bad:
+        sys.exit(f"tradeoff.py: error: {','.join(bad)}: not a test (known: {', '.join(tradeoff.KEYS)}) or grade (known: {', '.join(P.GRADES)})")
+    try:
+        variants = [(float(v.split(":")[0]), float(v.split(":")[1])) for v in (a.variants or f"{P.FAST_START:g}:{P.Params.fast_start_load:g}").split(",")]
+    except (ValueError, IndexError):
+        sys.exit(f"tradeoff.py: error: --variants {a.variants}: not factor:load pairs, e.g. 8:0.5,4:0.5")
+    runs_dir = calibrate.Setup.runs_dir
+    rows = []
+    for grade in grades:
+        for test in tests:
+            for x, load in variants:
+                k_s = tradeoff.KEYS[test][0]
+                pairs = tradeoff.fs_grade_pairs(grade, test, seeds, x, load)
+                got = []
+                for k, (s, fc, ff) in enumerate(pairs[::-1] if a.reverse else pairs):
+                    c = calibrate.kept_one(fc, runs_dir) if a.table_only else calibrate.run_one(fc, runs_dir)
+                    f = calibrate.kept_one(ff, runs_dir) if a.table_only else calibrate.run_one(ff, runs_dir)
+                    got.append((s, c, f))
+                    if not a.table_only:
+                        print(f"[{grade} {test} {x:g}:{load:g} {k+1}/{len(pairs)}] seed {s}: {k_s} {c[k_s]:.3f} -> {f[k_s]:.3f}, "
+                              f"{c['steps']} -> {f['steps']} steps", flush=True)
+                row = tradeoff.fs_grade_row(grade, test, sorted(got, key=lambda g: g[0]), x, load)
+                if row:
+                    rows.append(row)
+    os.makedirs(a.out, exist_ok=True)
+    output.write_json(os.path.join(a.out, "fast_start_grades.json"), rows)
+
+    def g(v, fmt):
+        return "-" if v is None else format(v, fmt)
+
+    lines = [f"`/usr/bin/python3 scripts/tradeoff.py --fast-start --grades {a.grades} --tests {','.join(tests)} --seeds {a.seeds}{'' if a.variants is None else ' --variants ' + a.variants}`: the calibrated "
+             "grades (calibration/<grade>.json) with a fast start, which a stress ends here (loading.onset_stress: 'load' x the grade's lab "
+             "strength), each seed paired with its constant-rate run (calibration/runs/). 'paired' is the mean "
+             "of the per-seed changes, with its standard error; 'ends at' where the fast start ended in % of the peak strain.", "",
+             "| grade | test | fast start | load | seeds | constant: strength MPa (seed spread %) | fast start: strength MPa | change of the means % | "
+             "paired change % (s.e.) | E change % | its strain per wave transit | ends at % of peak strain | steps constant / fast | steps saved % |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['grade']} | {r['test']} | {r['fast_start']:g} | {r['load']:g} | {len(r['seeds'])} | {r['constant']:.3f} ({g(r['spread_pct'], '.1f')}) | {r['fast']:.3f} | "
+                     f"{r['diff_pct']:+.2f} | {r['paired_pct']:+.2f} ({g(r['paired_se_pct'], '.2f')}) | {g(r['E_diff_pct'], '+.2f')} | "
+                     f"{g(r['strain_per_transit'], '.2e')} | {g(r['end_pct'], '.0f')} | {r['steps_constant']:.0f} / {r['steps_fast']:.0f} | {r['steps_saved_pct']:.0f} |")
+    output.write_atomic(os.path.join(a.out, "fast_start_grades.md"), "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 

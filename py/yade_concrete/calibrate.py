@@ -43,13 +43,22 @@ def run_key(fields):
     return hashlib.sha1(s.encode()).hexdigest()[:16]
 
 
+def kept_one(fields, runs_dir):
+    """run_one's kept result for these fields, or None: runs nothing."""
+    path = os.path.join(runs_dir, run_key(fields) + ".json")
+    if not os.path.isfile(path):
+        return None
+    with open(path) as f:
+        return json.load(f)["result"]
+
+
 def run_one(fields, runs_dir):
     """One test with these Params fields (its result cached in runs_dir); returns the summary's measures."""
+    kept = kept_one(fields, runs_dir)
+    if kept is not None:
+        return kept
     os.makedirs(runs_dir, exist_ok=True)
     path = os.path.join(runs_dir, run_key(fields) + ".json")
-    if os.path.isfile(path):
-        with open(path) as f:
-            return json.load(f)["result"]
     from . import scene
 
     t0 = time.time()
@@ -59,6 +68,8 @@ def run_one(fields, runs_dir):
     s = scene.run(t)
     res = {k: s.get(k) for k in ("fc_MPa", "ft_MPa", "E_GPa", "eps_peak", "steps", "wall_s", "n_particles", "stop_reason",
                                  "bonds_broken_tension", "bonds_broken_shear", "coordination", "porosity")}
+    if fields.get("fast_start", 1.0) > 1:  # where it ended
+        res.update({k: s.get(k) for k in ("fast_start_end_strain", "fast_start_strain_per_transit")})
     res["wall_total_s"] = time.time() - t0
     output.write_json(path, {"fields": fields, "result": res})
     return res

@@ -27,7 +27,7 @@ def parser(test):
     ap.add_argument("--mpi", type=int, default=0, metavar="N", help="run on N MPI workers + a master through yade.mpy (docs/distributed.md)")
     ap.add_argument("--resume", default=None, metavar="FOLDER", help="continue the run in FOLDER from its last checkpoint (other options are taken from it)")
     types = {f.name: f.type for f in dataclasses.fields(P.Params)}
-    for name in ("n", "radius", "diameter", "aspect", "size_spread", "seed", "strain_rate", "fast_start", "fast_start_until", "fast_start_ramp",
+    for name in ("n", "radius", "diameter", "aspect", "size_spread", "seed", "strain_rate", "fast_start", "fast_start_until", "fast_start_load", "fast_start_ramp",
                  "damping", "young", "poisson", "friction_angle", "density", "cohesion", "tensile_strength", "bond_range", "dt_safety", "stop_fraction", "strain_limit", "sample_every",
                  "platen_friction", "platen_young", "cpm_rel_ductility", "agree_tol", "checkpoint_every",
                  "confinement_factor", "confinement_cap", "weibull_modulus", "rolling_friction", "rolling_stiffness", "end_cap"):
@@ -100,7 +100,7 @@ def main(test, argv=None):
     print(f"[yade-concrete] {test} {p.grade} law={p.law}: {len(t.ids)} spheres, D={t.D*1e3:.1f} mm H={t.H*1e3:.1f} mm, "
           f"porosity {t.pk['porosity']:.3f}, bonds/sphere {t.coordination:.2f}, strain rate {p.strain_rate:g}/s"
           f"{'' if p.strain_rate_source is None else ' (' + p.strain_rate_source + ')'}"
-          f"{'' if p.fast_start == 1 else f', {p.fast_start:g}x that until damage begins (fast start' + ('' if p.fast_start_source is None else ', ' + p.fast_start_source) + ')'}"
+          f"{'' if p.fast_start == 1 else f', {p.fast_start:g}x that until ' + ('damage begins' if t.onset_stress is None else f'the stress reaches {t.onset_stress / 1e6:.3g} MPa') + ' (fast start' + ('' if p.fast_start_source is None else ', ' + p.fast_start_source) + ')'}"
           f", output {out}", flush=True)
     res = scene.run(t, max_steps)
     return res

@@ -8,6 +8,14 @@ runs as many times more often as the platens are faster (sample_period): a sampl
 strain at the test's rate, so that the fast start ends within that strain of the first damage, and the elastic part of
 the series (the chord modulus) keeps its resolution.
 
+Where the bonds' strengths scatter (Weibull, Params.weibull_modulus > 0, as in the calibrated grades) the weakest bonds
+break from the first steps, so damage marks no onset. There the fast start ends at a stress instead: fast_start_load
+of the grade's lab strength (fc' or the splitting ft), the anticipated strength of ASTM C39's "first half of the
+anticipated loading" (onset_stress). Measured on the calibrated grades (`scripts/tradeoff.py --fast-start --grades
+C20,C25,C30`, bench/tradeoff/fast_start_grades.md): at 8, ft within 0.6 % with 44-48 % fewer steps; fc' 2.3-3.8 % low,
+because there the fast platens break more of the weak bonds. So a calibrated grade starts fast only in splitting
+(params.CALIBRATED_FAST_START_TESTS).
+
 This is the lab's practice too: ASTM C39 allows a higher loading rate during the first half of the anticipated
 loading, provided the designated rate holds over the latter half. Measured (`scripts/tradeoff.py --fast-start`,
 bench/tradeoff/fast_start.md, bench/README.md "Session 14"): at 8x, fc' and ft stayed within 0.8 % of the constant
@@ -21,6 +29,18 @@ import math
 def onset_count(bonds, fraction):
     """Damaged bonds (of `bonds` initial ones) that end a fast start: fraction x bonds, at least 1."""
     return max(1, int(math.ceil(fraction * bonds)))
+
+
+def onset_stress(weibull_modulus, fraction, anticipated):
+    """The stress (Pa) that ends a fast start where bond strengths scatter (weibull_modulus > 0): fraction x the
+    anticipated strength (Pa). None where they do not: there damage ends it (onset_count)."""
+    return fraction * anticipated if weibull_modulus > 0 else None
+
+
+def anticipated_strength(lab, test):
+    """The anticipated strength (Pa) of a test from a grade's lab results (params.LAB[grade]): fc' in compression,
+    the splitting ft otherwise."""
+    return 1e6 * (lab["fc_MPa"] if test == "compression" else lab["ft_MPa"])
 
 
 def transit_time(length, young, density, porosity):

@@ -81,11 +81,17 @@ COMMON = {"poisson": 0.2, "friction_angle": 30.0, "density": 2340.0}
 # FAST_START is the largest factor of `scripts/tradeoff.py --fast-start` (tradeoff.fs_choice, bench/tradeoff/fast_start.md)
 # that moved fc', ft and E by at most half the balanced preset's tolerance at every point measured (the presets' own,
 # and 4,000-20,000 spheres at their slowest rates). On a specimen whose wave transit is too long for it, a preset's fast
-# start is capped (loading.max_fast_start). A calibrated grade (calibration/<grade>.json) runs at a constant rate unless
-# --fast-start is given: it was calibrated so, and its Weibull-scattered bonds start breaking at once, so a fast start
-# would end within the first samples (measured, C25 at n 2000, seeds 1-3: 9 % fewer steps, fc' -2.0 % in the mean, inside a
-# 7 % seed spread; README.md, "Speed against accuracy").
+# start is capped (loading.max_fast_start).
+#
+# A calibrated grade (calibration/<grade>.json) has Weibull-scattered bonds that break from the first steps, so that a
+# stress ends its fast start: Params.fast_start_load of the grade's lab strength (loading.onset_stress). It starts fast
+# only in the tests of CALIBRATED_FAST_START_TESTS, tradeoff.fs_grade_choice of `scripts/tradeoff.py --fast-start --grades
+# C20,C25,C30` (bench/tradeoff/fast_start_grades.md: 10 validation seeds per grade, each paired with its constant-rate
+# run): in splitting, ft moved by -0.6 to +0.2 % with 44-48 % fewer steps; in compression fc' fell by 2.3-3.8 %, because
+# the fast platens break bonds there: the damage of the first half of the load is rate-dependent. Elsewhere it runs at
+# the constant rate at which it was calibrated, unless --fast-start is given.
 FAST_START = 8.0
+CALIBRATED_FAST_START_TESTS = ("brazilian",)
 PRESETS = {
     "fast": {"compression": {"n": 2000, "dt_safety": 0.8, "strain_rate": 2.0, "damping": 0.4, "fast_start": FAST_START},
              "brazilian": {"n": 2000, "dt_safety": 0.8, "strain_rate": 2.0, "damping": 0.4, "fast_start": FAST_START}},
@@ -219,6 +225,7 @@ class Params:
     fast_start: float = 1.0  # platens this many times faster than strain_rate until damage begins (loading.py); 1: a constant rate
     fast_start_source: str = None  # set by resolve when a preset gave fast_start (then capped to the specimen, loading.max_fast_start)
     fast_start_until: float = 2e-4  # the fraction of the initial bonds damaged that ends a fast start (at least one bond)
+    fast_start_load: float = 0.5  # where bond strengths scatter (weibull_modulus > 0): the fraction of the grade's lab strength (the anticipated one) whose stress ends a fast start instead
     fast_start_ramp: float = 2.0  # wave transits of the loaded length over which a fast start slows to strain_rate
     damping: float = 0.4  # NewtonIntegrator.damping = alpha of the paper's eq. (9)
     dt_safety: float = 0.8  # dt = dt_safety * stable_fraction(bond_range) * PWaveTimeStep (scene.py)
@@ -327,7 +334,7 @@ def resolve(**kw):
     if kw.get("strain_rate") is None and not (cal and "strain_rate" in cal["model"]):
         _size_rate(p, preset or DEFAULT_PRESET)
     if kw.get("fast_start") is None:
-        if cal:  # a calibrated grade runs as it was calibrated: at a constant rate (calibrate.run_one)
+        if cal and p.test not in CALIBRATED_FAST_START_TESTS:  # as it was calibrated: at a constant rate (calibrate.run_one)
             p.fast_start = 1.0
         elif p.fast_start != 1:
             p.fast_start_source = f"the {preset or DEFAULT_PRESET} preset"
@@ -382,7 +389,10 @@ def _validate(p):
     if p.fast_start < 1:
         raise ParamError(f"fast_start ({cli_flag('fast_start')}) must be >= 1 (how many times faster than the strain rate the "
                          f"platens close until damage begins; 1: a constant rate), got {p.fast_start!r}")
-    _positive(p, ["fast_start_until"])
+    _positive(p, ["fast_start_until", "fast_start_load"])
+    if p.fast_start_load >= 1:
+        raise ParamError(f"fast_start_load ({cli_flag('fast_start_load')}) must be in (0, 1) (a fraction of the grade's lab strength), "
+                         f"got {p.fast_start_load!r}")
     if p.fast_start_until >= 1:
         raise ParamError(f"fast_start_until ({cli_flag('fast_start_until')}) must be in (0, 1) (a fraction of the initial bonds), "
                          f"got {p.fast_start_until!r}")

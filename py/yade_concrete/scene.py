@@ -168,6 +168,8 @@ class LabTest:
         # platens move at the set speed (displacement control), towards each other; a fast start (loading.py) runs
         # them p.fast_start times faster until damage begins, then ramps them down to p.strain_rate
         self.onset_bonds = loading.onset_count(len(self.pairs), p.fast_start_until)
+        # where bond strengths scatter, a stress ends it instead (None: damage does)
+        self.onset_stress = loading.onset_stress(p.weibull_modulus, p.fast_start_load, loading.anticipated_strength(P.LAB[p.grade], p.test))
         self.transit = loading.transit_time(self.L0, p.young, p.density, float(pk["porosity"]))
         cap_note = loading.limit_fast_start(p, self.transit)  # ParamError for an asked-for one, before anything runs
         if cap_note and verbose:
@@ -236,11 +238,13 @@ class LabTest:
         return sum(1 for I in O.interactions if I.isReal and (I.id1, I.id2) in ps and I.phys.omega > 0)
 
     def _fast_start(self, row):
-        """The platens' rate after this sample (loading.fast_start_rate); records where damage began."""
+        """The platens' rate after this sample (loading.fast_start_rate); records where the fast start ended: where
+        damage began, or where the stress reached onset_stress."""
         from yade import O
 
         p = self.p
-        if self.onset_step is None and self.damaged_bonds(row["broken_total"]) >= self.onset_bonds:
+        if self.onset_step is None and (row["stress"] >= self.onset_stress if self.onset_stress is not None
+                                        else self.damaged_bonds(row["broken_total"]) >= self.onset_bonds):
             self.onset_step, self.onset_strain = O.iter, row["strain"]
         # the rate of the coming sample period: the ramp's value at its end
         since = None if self.onset_step is None else O.iter - self.onset_step + loading.sample_period(p.sample_every, p.strain_rate, self.rate)
@@ -463,7 +467,9 @@ class LabTest:
         if p.end_cap > 0:
             s.update(end_cap=p.end_cap, bonds_capped=int(getattr(self, "capped", 0)))
         if p.fast_start > 1:  # where the fast start ended (None: damage never began, the whole run was fast)
-            s.update(fast_start=p.fast_start, fast_start_until=p.fast_start_until, fast_start_ramp=p.fast_start_ramp,
+            s.update(fast_start=p.fast_start, fast_start_ramp=p.fast_start_ramp,
+                     **(dict(fast_start_until=p.fast_start_until) if getattr(self, "onset_stress", None) is None else
+                        dict(fast_start_load=p.fast_start_load, fast_start_stress_MPa=self.onset_stress / 1e6)),
                      fast_start_strain_per_transit=p.strain_rate * p.fast_start * self.transit,
                      fast_start_end_step=None if self.onset_step is None else int(self.onset_step),  # the series' step
                      fast_start_end_strain=self.onset_strain)
@@ -613,7 +619,7 @@ def resume(folder, verbose=True):
     t.__dict__.update(state)
     # a checkpoint written before the fast start (loading.py) existed: a constant rate, no strain_rate column
     t.__dict__.setdefault("rate", t.p.strain_rate)
-    for k, v in dict(onset_bonds=1, ramp_steps=0, onset_step=None, onset_strain=None).items():
+    for k, v in dict(onset_bonds=1, onset_stress=None, ramp_steps=0, onset_step=None, onset_strain=None).items():
         t.__dict__.setdefault(k, v)
     for k in SERIES_COLUMNS:
         t.series.setdefault(k, [t.p.strain_rate if k == "strain_rate" else math.nan] * len(t.series["step"]))

@@ -225,6 +225,76 @@ def fs_choice(rows, tol_pct):
     return float(max(ok)) if ok else 1.0
 
 
+# the fast start of a calibrated grade (calibration/<grade>.json), whose bonds' strengths scatter (Weibull) so that a
+# stress ends it (loading.onset_stress): the grade's validation seeds, whose constant-rate runs are kept in
+# calibration/runs/ (calibrate.validate), each paired with the same fields and the presets' fast start
+FS_GRADE_SEEDS = tuple(range(31, 41))
+
+
+def fs_grade_pairs(grade, test, seeds=FS_GRADE_SEEDS, fast_start=P.FAST_START, load=None, cal_dir=None):
+    """[(seed, fields at a constant rate, fields with the fast start)] of a calibrated grade's test. The constant
+    fields are calibrate's (their grade name is C25 whatever the grade: the material is given); the fast ones name the
+    grade, whose lab strength sets the stress that ends the fast start, and its fraction `load` (None: the default,
+    Params.fast_start_load)."""
+    from . import calibrate
+
+    with open(os.path.join(cal_dir or calibrate.CAL_DIR, f"{grade}.json")) as f:
+        res = json.load(f)
+    setup, mat = calibrate._grade_setup(res), res["material"]
+    out = []
+    for s in seeds:
+        f = setup.fields(test, s, mat["young"], mat["tensile_strength"])
+        ff = dict(f, grade=grade, fast_start=float(fast_start))
+        if load is not None and load != P.Params.fast_start_load:  # at the default, its run key has no fast_start_load
+            ff["fast_start_load"] = float(load)
+        out.append((s, f, ff))
+    return out
+
+
+def fs_grade_row(grade, test, pairs, fast_start=P.FAST_START, load=None):
+    """{grade, test, fast_start, load, seeds, constant, fast (means), diff_pct (of the means), paired_pct, paired_se_pct (mean and standard
+    error of the per-seed changes), E_diff_pct, steps_constant, steps_fast, steps_saved_pct, end_pct, strain_per_transit}
+    from [(seed, constant result, fast result)] (calibrate.run_one's); None without a pair."""
+    pairs = [(s, c, f) for s, c, f in pairs if c and f]
+    if not pairs:
+        return None
+    k_s = KEYS[test][0]
+
+    def m(k, i):
+        v = [p[i][k] for p in pairs if p[i].get(k) is not None]
+        return statistics.mean(v) if v else None
+
+    d = [100 * (f[k_s] / c[k_s] - 1) for _, c, f in pairs]
+    load = P.Params.fast_start_load if load is None else load
+    row = dict(grade=grade, test=test, fast_start=float(fast_start), load=float(load), seeds=[s for s, _, _ in pairs], constant=m(k_s, 1), fast=m(k_s, 2),
+               paired_pct=statistics.mean(d), paired_se_pct=statistics.stdev(d) / math.sqrt(len(d)) if len(d) > 1 else None,
+               spread_pct=100 * statistics.stdev([c[k_s] for _, c, _ in pairs]) / m(k_s, 1) if len(pairs) > 1 else None,
+               steps_constant=m("steps", 1), steps_fast=m("steps", 2), strain_per_transit=m("fast_start_strain_per_transit", 2))
+    row["diff_pct"] = 100 * (row["fast"] / row["constant"] - 1)
+    row["E_diff_pct"] = 100 * (m("E_GPa", 2) / m("E_GPa", 1) - 1) if "E_GPa" in KEYS[test] else None
+    row["steps_saved_pct"] = 100 * (1 - row["steps_fast"] / row["steps_constant"])
+    ends = [f["fast_start_end_strain"] / f["eps_peak"] for _, _, f in pairs if f.get("fast_start_end_strain") and f.get("eps_peak")]
+    row["end_pct"] = 100 * statistics.mean(ends) if ends else None
+    return row
+
+
+def fs_grade_choice(rows, tol_pct, fast_start=P.FAST_START, load=None):
+    """The tests (sorted) in which a calibrated grade may start fast, from fs_grade_row's rows: those where this fast
+    start (the presets' factor, at the default load) was run at every grade of the rows and moved the strength by at most
+    FS_TOL_SHARE x tol_pct (the mean of the paired changes, and the change of the means), and E by at most
+    FS_TOL_SHARE x max(tol_pct, 5 %), at each (fs_choice's rule)."""
+    load = P.Params.fast_start_load if load is None else load
+    grades = {r["grade"] for r in rows}
+    out = []
+    for test in sorted({r["test"] for r in rows}):
+        rs = [r for r in rows if r["test"] == test and r["fast_start"] == fast_start and r["load"] == load]
+        if {r["grade"] for r in rs} == grades and all(
+                max(abs(r["paired_pct"]), abs(r["diff_pct"])) <= FS_TOL_SHARE * tol_pct
+                and abs(r.get("E_diff_pct") or 0) <= FS_TOL_SHARE * max(tol_pct, 5.0) for r in rs):
+            out.append(test)
+    return out
+
+
 def qs_name(test):
     """The study's file name in bench/tradeoff/ (without .json / .md): quasi_static (compression), quasi_static_<test>."""
     return "quasi_static" + ("" if test == "compression" else f"_{test}")

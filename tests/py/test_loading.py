@@ -32,6 +32,14 @@ def test_onset_count_and_transit_time_by_hand():
     assert loading.transit_time(0.1, 26e9, 2340.0, 0.4) == pytest.approx(0.1 / 4303.3148, rel=1e-6)
 
 
+def test_onset_stress_by_hand():
+    # half of C25's lab fc' 29.08 MPa and of its splitting ft 1.20 MPa; no scatter (Weibull modulus 0): damage ends it
+    assert loading.anticipated_strength(P.LAB["C25"], "compression") == pytest.approx(29.08e6, rel=1e-15)
+    assert loading.anticipated_strength(P.LAB["C25"], "brazilian") == pytest.approx(1.20e6, rel=1e-15)
+    assert loading.onset_stress(1.0, 0.5, 29.08e6) == pytest.approx(14.54e6, rel=1e-15)
+    assert loading.onset_stress(0.0, 0.5, 29.08e6) is None
+
+
 @pytest.mark.parametrize("field,value,needle", [
     ("fast_start", 0.5, "fast_start (--fast-start) must be >= 1"),
     ("fast_start", 0.0, "fast_start (--fast-start) must be a finite positive"),
@@ -39,6 +47,8 @@ def test_onset_count_and_transit_time_by_hand():
     ("fast_start_until", 0.0, "fast_start_until (--fast-start-until) must be a finite positive"),
     ("fast_start_until", 1.0, "fast_start_until (--fast-start-until) must be in (0, 1)"),
     ("fast_start_ramp", -1.0, "fast_start_ramp (--fast-start-ramp) must be a finite non-negative"),
+    ("fast_start_load", 0.0, "fast_start_load (--fast-start-load) must be a finite positive"),
+    ("fast_start_load", 1.0, "fast_start_load (--fast-start-load) must be in (0, 1)"),
 ])
 def test_bad_fast_start_named(field, value, needle):
     with pytest.raises(P.ParamError, match=needle.replace("(", r"\(").replace(")", r"\)")):
@@ -186,13 +196,84 @@ def test_the_presets_fast_start_and_its_limit_match_the_kept_study():
     assert bad and max(ok) <= loading.MAX_STRAIN_PER_TRANSIT < min(bad)
 
 
-def test_a_calibrated_grade_runs_at_a_constant_rate_unless_asked():
+def test_a_calibrated_grade_starts_fast_only_where_measured():
     cal = os.path.join(P.calibration_dir(), "C25.json")
     if not os.path.isfile(cal):
         pytest.skip("no calibration/C25.json")
+    assert P.CALIBRATED_FAST_START_TESTS == ("brazilian",)
     p = P.resolve(test="compression", grade="C25")
     assert p.calibrated and p.fast_start == 1.0 and p.fast_start_source is None
     assert P.resolve(test="compression", grade="C25", fast_start=8.0).fast_start == 8.0
+    b = P.resolve(test="brazilian", grade="C25")
+    assert b.calibrated and b.weibull_modulus > 0 and b.fast_start == P.FAST_START and b.fast_start_source == "the balanced preset"
+    assert P.resolve(test="brazilian", grade="C25", fast_start=1.0).fast_start == 1.0
     q = P.resolve(test="compression", grade="C25", calibration="provisional")
     assert q.fast_start == P.FAST_START and q.fast_start_source == "the balanced preset"
     assert P.resolve(test="compression", grade="C25", calibration="provisional", preset="accurate").fast_start_source == "the accurate preset"
+
+
+def test_scattered_bonds_end_the_fast_start_at_a_stress(private_packing_cache):
+    """Weibull-scattered bonds (the calibrated C25, modulus 1) break from the first steps, so the damage rule would end
+    a fast start within the first samples; the stress rule ends it at the first sample whose stress reaches
+    fast_start_load x the grade's lab fc' (0.3 x 29.08 = 8.724 MPa), read off the series itself."""
+    import yade_concrete
+    from yade import O
+
+    if not os.path.isfile(os.path.join(P.calibration_dir(), "C25.json")):
+        pytest.skip("no calibration/C25.json")
+    t = yade_concrete.compression(grade="C25", n=400, seed=3, fast_start=4.0, fast_start_load=0.3, progress=False, verbose=False)
+    assert t.p.calibrated and t.p.weibull_modulus > 0
+    res = yade_concrete.run(t)
+    s = {k: np.array(v, float) for k, v in t.series.items()}
+    bonds = len(t.pairs)
+    O.reset()
+    assert res["fast_start_load"] == 0.3 and res["fast_start_stress_MPa"] == pytest.approx(8.724, rel=1e-12)
+    assert "fast_start_until" not in res
+    k = int(np.argmax(s["stress"] >= 8.724e6))
+    assert k > 0 and s["stress"][k] >= 8.724e6 > s["stress"][:k].max()
+    assert (s["strain_rate"][:k + 1] == 4.0 * t.p.strain_rate).all() and s["strain_rate"][k + 1] < 4.0 * t.p.strain_rate
+    assert res["fast_start_end_strain"] == s["strain"][k] and res["fast_start_end_step"] == int(s["step"][k])
+    # the damage rule would have ended it at least 3 samples earlier: bonds broke long before
+    j = int(np.argmax(s["broken_total"] >= loading.onset_count(bonds, 2e-4)))
+    assert s["broken_total"][j] >= loading.onset_count(bonds, 2e-4) and j + 3 <= k
+    assert res["i_peak"] > k
+
+
+def test_calibrated_fast_start_study_pairs_seeds_by_hand():
+    """fs_grade_row: per-seed pairs, their mean change and its standard error, by hand; fs_grade_choice keeps a test
+    only where every grade stayed within half the tolerance."""
+    from yade_concrete import tradeoff as T
+
+    c = [dict(ft_MPa=1.0, steps=3000), dict(ft_MPa=1.2, steps=2800), dict(ft_MPa=1.1, steps=3200)]
+    f = [dict(ft_MPa=1.01, steps=1500, fast_start_end_strain=3e-4, eps_peak=6e-4), dict(ft_MPa=1.2, steps=1400, fast_start_end_strain=3e-4, eps_peak=5e-4),
+         dict(ft_MPa=1.089, steps=1600, fast_start_end_strain=3e-4, eps_peak=6e-4)]
+    pairs = [(31, c[0], f[0]), (32, c[1], f[1]), (33, c[2], f[2]), (34, c[0], None)]  # seed 34 has no fast run: left out
+    r = T.fs_grade_row("C20", "brazilian", pairs)
+    assert r["seeds"] == [31, 32, 33] and r["fast_start"] == P.FAST_START and r["load"] == 0.5
+    assert r["constant"] == pytest.approx(1.1) and r["fast"] == pytest.approx(3.299 / 3)
+    assert r["diff_pct"] == pytest.approx(100 * (3.299 / 3.3 - 1))  # -0.0303 %
+    # per seed: +1 %, 0 %, -1 %: mean 0, sample stdev 1, standard error 1 / sqrt(3)
+    assert r["paired_pct"] == pytest.approx(0.0, abs=1e-12) and r["paired_se_pct"] == pytest.approx(1 / math.sqrt(3))
+    assert r["steps_saved_pct"] == pytest.approx(50.0) and r["end_pct"] == pytest.approx(100 * (0.5 + 0.6 + 0.5) / 3)
+    assert r["E_diff_pct"] is None
+    rows = [r, dict(r, grade="C25", paired_pct=0.9, diff_pct=-0.2)]
+    assert T.fs_grade_choice(rows, 2.0) == ["brazilian"]  # 0.9 % <= 1 %
+    assert T.fs_grade_choice(rows + [dict(r, grade="C30", paired_pct=-1.2)], 2.0) == []  # C30 -1.2 % > 1 %
+    assert T.fs_grade_choice(rows + [dict(r, grade="C30", fast_start=4.0)], 2.0) == []  # 8 was not run at C30
+    assert T.fs_grade_choice(rows + [dict(r, test="compression", E_diff_pct=3.0)], 2.0) == ["brazilian"]  # E +3 % > 2.5 %
+
+
+def test_calibrated_fast_start_tests_match_the_kept_study():
+    """params.CALIBRATED_FAST_START_TESTS is tradeoff.fs_grade_choice of the kept study (bench/tradeoff/fast_start_grades.json)
+    at the balanced preset's 2 %, over all three grades and both tests."""
+    import json
+
+    from yade_concrete import tradeoff as T
+
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "bench", "tradeoff", "fast_start_grades.json")
+    with open(path) as f:
+        rows = json.load(f)
+    assert {(r["grade"], r["test"]) for r in rows if r["fast_start"] == P.FAST_START and r["load"] == 0.5} == \
+        {(g, t) for g in P.GRADES for t in P.TESTS}
+    assert all(len(r["seeds"]) >= 10 for r in rows)
+    assert tuple(T.fs_grade_choice(rows, 2.0)) == P.CALIBRATED_FAST_START_TESTS

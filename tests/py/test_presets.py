@@ -9,10 +9,12 @@ def test_default_is_balanced(test):
     p = P.resolve(test=test, calibration="provisional")
     for k, v in P.PRESETS["balanced"][test].items():
         assert getattr(p, k) == v, k
-    # a calibrated grade too, but at a constant rate (as it was calibrated: test_loading.py)
+    # a calibrated grade too, but at a constant rate (as it was calibrated) in the tests where a fast start moved its
+    # strength (test_loading.py)
     q = P.resolve(test=test)
     for k, v in P.PRESETS["balanced"][test].items():
-        assert getattr(q, k) == (1.0 if k == "fast_start" and q.calibrated else v), k
+        constant = k == "fast_start" and q.calibrated and test not in P.CALIBRATED_FAST_START_TESTS
+        assert getattr(q, k) == (1.0 if constant else v), k
 
 
 @pytest.mark.parametrize("test", P.TESTS)

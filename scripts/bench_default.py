@@ -15,13 +15,12 @@ import argparse
 import json
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, "py"))
-from yade_concrete.output import write_atomic  # noqa: E402
+from yade_concrete.output import run_summary, write_atomic  # noqa: E402
 
 KEY = {"compression": "fc_MPa", "brazilian": "ft_MPa"}
 
@@ -31,12 +30,7 @@ def run(test, grade, threads, seed, constant):
         out = os.path.join(d, "run")
         cmd = [os.path.join(REPO, "build", "yade-concrete"), f"-j{threads}", "-n", "-x", os.path.join(REPO, "scripts", f"{test}.py"),
                "--grade", grade, "--seed", str(seed), "--no-plots", "--out", out] + (["--fast-start", "1"] if constant else [])
-        r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
-        path = os.path.join(out, "summary.json")
-        if r.returncode != 0 or not os.path.isfile(path):
-            raise RuntimeError(f"run failed: {' '.join(cmd)}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}")
-        with open(path) as f:
-            s = json.load(f)
+        s = run_summary(cmd, out, REPO)
     return dict(test=test, threads=threads, constant=constant, steps=s["steps"], wall_s=s["wall_s"], strength=s[KEY[test]],
                 fast_start=s.get("fast_start", 1.0), n_particles=s["n_particles"])
 

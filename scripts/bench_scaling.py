@@ -25,7 +25,6 @@ import argparse
 import json
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 
@@ -34,7 +33,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, "py"))
 from yade_concrete.tradeoff import scaling_rate as rate  # noqa: E402  (rate0 at n 2000, scaled as n^(-1/3))
-from yade_concrete.output import write_atomic  # noqa: E402
+from yade_concrete.output import run_summary, write_atomic  # noqa: E402
 
 
 def measured_rates(path=os.path.join(REPO, "bench", "tradeoff", "quasi_static.json"), key="rate"):
@@ -53,12 +52,7 @@ def run(n, threads, strain_rate, seed, fast_start=1.0):
                "--calibration", "provisional", "--n", str(n), "--seed", str(seed), "--strain-rate", str(strain_rate),
                "--fast-start", str(fast_start), "--no-plots",
                "--out", out]
-        r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
-        path = os.path.join(out, "summary.json")
-        if r.returncode != 0 or not os.path.isfile(path):
-            raise RuntimeError(f"run failed (n {n}, -j{threads}): {' '.join(cmd)}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}")
-        with open(path) as f:
-            s = json.load(f)
+        s = run_summary(cmd, out, REPO)
     return {k: s[k] for k in ("n_particles", "steps", "wall_s", "fc_MPa")} | dict(n=n, threads=threads, strain_rate=strain_rate, fast_start=fast_start)
 
 

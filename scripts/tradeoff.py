@@ -7,9 +7,10 @@ strain rate and damping around a base point; errors against the most accurate po
 
     /usr/bin/python3 scripts/tradeoff.py --fast-start [--tests compression,brazilian] [--seeds 1,2,3] [--points fast,balanced,accurate,n4000,n10000,n20000]
 
---fast-start: instead, the fast start (Params.fast_start, loading.py) at 4, 8 and 16 times the rate until damage begins,
-each run paired with the same point and seed at a constant rate: the presets' points and the slowest rate of 4,000,
-10,000 (and, at 8 only, 20,000) spheres (tradeoff.fs_points; --points runs some); writes fast_start.json and .md.
+--fast-start: instead, the fast start (Params.fast_start, loading.py) at 4, 8 and 16 times the rate until damage begins
+(2e-4 of the bonds broken), and at 8 until a later end (tradeoff.FS_UNTIL), each run paired with the same point and seed
+at a constant rate: the presets' points and the slowest rate of 4,000, 10,000 (and, at 8 only, 20,000) spheres
+(tradeoff.fs_points; --points runs some); writes fast_start.json and .md.
 
     /usr/bin/python3 scripts/tradeoff.py --fast-start --grades C20,C25,C30 [--tests compression,brazilian] [--seeds 31,...,40] [--variants 8:0.5]
 
@@ -190,6 +191,8 @@ def quasi_static(a, tradeoff, output):
 
 
 def fast_start(a, tradeoff, output):
+    from yade_concrete import params as P
+
     seeds = tuple(int(s) for s in a.seeds.split(","))
     tests = (a.tests or "compression,brazilian").split(",")
     bad = [t for t in tests if t not in tradeoff.KEYS]
@@ -212,11 +215,11 @@ def fast_start(a, tradeoff, output):
              "Each fast start is paired with the same point and seeds at a constant rate; strengths are means over those seeds, "
              "'change' the fast start's against the constant rate's, 'ends at' where the fast start ended in % of the peak strain. Steps, not wall times: the constant-rate runs were made in earlier "
              "sessions, on a host whose load varied.", "",
-             "| test | point | n | rate /s | dt_safety | fast start | its strain per wave transit | seeds | constant: strength MPa (seed spread %) | fast start: strength MPa | change % | E change % | ends at % of peak strain | steps constant / fast | steps saved % |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| test | point | n | rate /s | dt_safety | fast start | until bonds broken | its strain per wave transit | seeds | constant: strength MPa (seed spread %) | fast start: strength MPa | change % | E change % | ends at % of peak strain | steps constant / fast | steps saved % |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         f = r["fields"]
-        lines.append(f"| {r['test']} | {r['label']} | {f['n']} | {f['strain_rate']:g} | {f['dt_safety']:g} | {r['fast_start']:g} | "
+        lines.append(f"| {r['test']} | {r['label']} | {f['n']} | {f['strain_rate']:g} | {f['dt_safety']:g} | {r['fast_start']:g} | {r['until']:g} | "
                      f"{'-' if r.get('strain_per_transit') is None else format(r['strain_per_transit'], '.2e')} | {','.join(map(str, r['seeds']))} | "
                      f"{r['constant']:.3f} ({'-' if r['spread_pct'] is None else format(r['spread_pct'], '.1f')}) | {r['fast']:.3f} | {r['diff_pct']:+.2f} | "
                      f"{'-' if r.get('E_diff_pct') is None else format(r['E_diff_pct'], '+.2f')} | {'-' if r['end_pct'] is None else format(r['end_pct'], '.0f')} | "
@@ -225,6 +228,9 @@ def fast_start(a, tradeoff, output):
         lines.append(f"\nThe largest fast start, run at every point, that moved the strength by at most {tradeoff.FS_TOL_SHARE * tol:g} % (and E by at most "
                      f"{tradeoff.FS_TOL_SHARE * max(tol, 5):g} %) at each, both tests (tradeoff.fs_choice, "
                      f"{tradeoff.FS_TOL_SHARE:g} of a {tol} % tolerance): {tradeoff.fs_choice(rows, tol):g}")
+        for test in tests:
+            lines.append(f"The latest end of {P.FAST_START:g} that kept {test} within the same at every point (tradeoff.fs_until_choice): "
+                         f"{tradeoff.fs_until_choice(rows, test, tol):g} of the bonds broken")
     output.write_atomic(os.path.join(a.out, "fast_start.md"), "\n".join(lines) + "\n")
     print("\n".join(lines))
 

@@ -98,7 +98,7 @@ class Setup:
         # the loading of the balanced preset, pinned in the fields (and so in the run keys of calibration/runs/), its
         # rate scaled to n as a run of the calibrated grade at n will be (params.size_scaled_rate; n 2000: unchanged)
         pf = P.preset_fields("balanced", test)
-        loading = {k: v for k, v in pf.items() if k not in ("n", "fast_start")}  # at a constant rate (run_one)
+        loading = {k: v for k, v in pf.items() if k != "n" and k not in P.FAST_START_FIELDS}  # at a constant rate (run_one)
         loading["strain_rate"] = P.size_scaled_rate(pf["strain_rate"], pf["n"], self.n, test)
         f = dict(test=test, grade="C25", n=self.n, seed=seed, young=young, tensile_strength=tensile,
                  cohesion=self.cohesion_over_tensile * tensile, **loading, **P.for_test(self.model, test))

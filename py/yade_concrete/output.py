@@ -25,6 +25,19 @@ def check_out(path):
         raise ParamError(f"out (--out) {path!r} already holds a run (params.json); choose another folder")
 
 
+def run_summary(cmd, out, cwd=None):
+    """Run a scene's command (a list, a fresh process) whose run folder (--out) is `out`; returns its summary.json, or
+    raises RuntimeError with the command and the tail of its output. For the benchmarks (scripts/bench_*.py)."""
+    import subprocess
+
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=cwd)
+    path = os.path.join(out, "summary.json")
+    if r.returncode != 0 or not os.path.isfile(path):
+        raise RuntimeError(f"run failed: {' '.join(cmd)}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}")
+    with open(path) as f:
+        return json.load(f)
+
+
 def _clean(o):
     if isinstance(o, dict):
         return {k: _clean(v) for k, v in o.items()}

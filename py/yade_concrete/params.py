@@ -92,15 +92,22 @@ COMMON = {"poisson": 0.2, "friction_angle": 30.0, "density": 2340.0}
 # the constant rate at which it was calibrated, unless --fast-start is given.
 FAST_START = 8.0
 CALIBRATED_FAST_START_TESTS = ("brazilian",)
+# Where the presets' fast start ends (Params.fast_start_until, the fraction of the bonds broken), per test:
+# tradeoff.fs_until_choice of the same study, the latest end of tradeoff.FS_UNTIL that kept every point within half the
+# balanced tolerance (session 15).
+FAST_START_UNTIL = {"compression": 2e-4, "brazilian": 2e-4}
+FAST_START_FIELDS = ("fast_start", "fast_start_until")  # a preset's fields of its fast start (calibrate.Setup.fields leaves them out)
+
+
+def _fs(test):
+    return {"fast_start": FAST_START, "fast_start_until": FAST_START_UNTIL[test]}
+
+
 PRESETS = {
-    "fast": {"compression": {"n": 2000, "dt_safety": 0.8, "strain_rate": 2.0, "damping": 0.4, "fast_start": FAST_START},
-             "brazilian": {"n": 2000, "dt_safety": 0.8, "strain_rate": 2.0, "damping": 0.4, "fast_start": FAST_START}},
-    "balanced": {"compression": {"n": 2000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4, "fast_start": FAST_START},
-                 "brazilian": {"n": 2000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4, "fast_start": FAST_START}},
-    "accurate": {"compression": {"n": 4000, "dt_safety": 0.5, "strain_rate": 0.25, "damping": 0.4, "fast_start": FAST_START},
-                 "brazilian": {"n": 4000, "dt_safety": 0.5, "strain_rate": 0.25, "damping": 0.4, "fast_start": FAST_START}},
-    "lab": {"compression": {"diameter": 0.150, "n": None, "fast_start": FAST_START},
-            "brazilian": {"diameter": 0.150, "n": None, "fast_start": FAST_START}},
+    "fast": {t: {"n": 2000, "dt_safety": 0.8, "strain_rate": 2.0, "damping": 0.4, **_fs(t)} for t in ("compression", "brazilian")},
+    "balanced": {t: {"n": 2000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4, **_fs(t)} for t in ("compression", "brazilian")},
+    "accurate": {t: {"n": 4000, "dt_safety": 0.5, "strain_rate": 0.25, "damping": 0.4, **_fs(t)} for t in ("compression", "brazilian")},
+    "lab": {t: {"diameter": 0.150, "n": None, **_fs(t)} for t in ("compression", "brazilian")},
 }
 DEFAULT_PRESET = "balanced"
 

@@ -156,6 +156,8 @@ def qs_fit_rate(row, fit, tol_pct=QS_TOL_PCT):
 FS_FACTORS = [4, 8, 16]
 FS_LARGE = {10000: [8], 20000: [8]}
 FS_TOL_SHARE = 0.5  # a preset's fast start may take at most this share of its tolerance (fs_choice)
+# later ends of the fast start (Params.fast_start_until, a fraction of the bonds broken), run at FAST_START at every point
+FS_UNTIL = [2e-3]
 
 
 def fs_points(test="compression", seeds=(1, 2, 3)):
@@ -177,8 +179,22 @@ def fs_runs(test="compression", seeds=(1, 2, 3), labels=None):
             continue
         for s in ss:
             out.append((test, dict(f), s))
-            out += [(test, dict(f, fast_start=float(x)), s) for x in factors]
+            out += [(test, fs_fields(f, x, u), s) for x, u in fs_variants(factors)]
     return sorted(out, key=lambda p: cost_estimate(p) / (p[1].get("fast_start", 1.0) ** 0.5))
+
+
+def fs_variants(factors):
+    """(factor, until) of the study at a point: each factor at the default end (until None), and FAST_START at each
+    of FS_UNTIL."""
+    return [(float(x), None) for x in factors] + [(P.FAST_START, u) for u in FS_UNTIL]
+
+
+def fs_fields(f, factor, until=None):
+    """A point's fields with a fast start (and its end, fast_start_until, where not the default)."""
+    out = dict(f, fast_start=float(factor))
+    if until is not None:
+        out["fast_start_until"] = float(until)
+    return out
 
 
 def fast_start_study(recs, test="compression", seeds=(1, 2, 3)):
@@ -189,8 +205,8 @@ def fast_start_study(recs, test="compression", seeds=(1, 2, 3)):
     rows = []
     for lab, (f, ss, factors) in fs_points(test, seeds).items():
         const = {r["seed"]: r for r in recs if r["test"] == test and r["fields"] == f and r.get(k_s)}
-        for x in factors:
-            fast = {r["seed"]: r for r in recs if r["test"] == test and r["fields"] == dict(f, fast_start=float(x)) and r.get(k_s)}
+        for x, u in fs_variants(factors):
+            fast = {r["seed"]: r for r in recs if r["test"] == test and r["fields"] == fs_fields(f, x, u) and r.get(k_s)}
             both = sorted(set(const) & set(fast))
             if not both:
                 continue
@@ -199,7 +215,8 @@ def fast_start_study(recs, test="compression", seeds=(1, 2, 3)):
                 v = [d[s][k] for s in both if d[s].get(k) is not None]
                 return statistics.mean(v) if v else None
 
-            row = dict(label=lab, fields=f, fast_start=float(x), seeds=both, constant=m(const, k_s), fast=m(fast, k_s),
+            row = dict(label=lab, fields=f, fast_start=float(x), until=P.Params.fast_start_until if u is None else float(u),
+                       seeds=both, constant=m(const, k_s), fast=m(fast, k_s),
                        steps_constant=m(const, "steps"), steps_fast=m(fast, "steps"))
             row["diff_pct"] = 100 * (row["fast"] / row["constant"] - 1)
             row["spread_pct"] = 100 * statistics.stdev([const[s][k_s] for s in both]) / row["constant"] if len(both) > 1 else None
@@ -214,14 +231,31 @@ def fast_start_study(recs, test="compression", seeds=(1, 2, 3)):
     return rows
 
 
+def fs_ok(r, tol_pct):
+    """A row of the study within FS_TOL_SHARE x tol_pct on the strength and FS_TOL_SHARE x max(tol_pct, 5 %) on E."""
+    return abs(r["diff_pct"]) <= FS_TOL_SHARE * tol_pct and abs(r.get("E_diff_pct") or 0) <= FS_TOL_SHARE * max(tol_pct, 5.0)
+
+
+def fs_until_choice(rows, test, tol_pct):
+    """The latest end of FS_UNTIL (the largest fraction of bonds broken) at which FAST_START, run at every point of
+    `test` in `rows`, kept each within the tolerance (fs_ok); Params.fast_start_until (the default end) if none."""
+    default = P.Params.fast_start_until
+    points = {r["label"] for r in rows if r["test"] == test and r.get("until", default) == default}
+    ok = [u for u in FS_UNTIL
+          if {r["label"] for r in rows if r["test"] == test and r["fast_start"] == P.FAST_START and r.get("until") == u} == points
+          and all(fs_ok(r, tol_pct) for r in rows if r["test"] == test and r["fast_start"] == P.FAST_START and r.get("until") == u)]
+    return max(ok) if ok else default
+
+
 def fs_choice(rows, tol_pct):
     """The largest factor of the study that was run at every point of `rows` (every test's) and moved the strength by at
-    most FS_TOL_SHARE x tol_pct, and E by at most FS_TOL_SHARE x max(tol_pct, 5 %), at each; 1.0 (no fast start) if none."""
+    most FS_TOL_SHARE x tol_pct, and E by at most FS_TOL_SHARE x max(tol_pct, 5 %), at each; 1.0 (no fast start) if none.
+    Rows at the default end of the fast start only (the rows of fs_until_choice are left out)."""
+    rows = [r for r in rows if r.get("until", P.Params.fast_start_until) == P.Params.fast_start_until]
     points = {(r["test"], r["label"]) for r in rows}
     ok = [x for x in FS_FACTORS
           if {(r["test"], r["label"]) for r in rows if r["fast_start"] == x} == points
-          and all(abs(r["diff_pct"]) <= FS_TOL_SHARE * tol_pct and abs(r.get("E_diff_pct") or 0) <= FS_TOL_SHARE * max(tol_pct, 5.0)
-                  for r in rows if r["fast_start"] == x)]
+          and all(fs_ok(r, tol_pct) for r in rows if r["fast_start"] == x)]
     return float(max(ok)) if ok else 1.0
 
 
@@ -393,8 +427,9 @@ def run_point(test, fields, seed, grade="C25", results="bench/tradeoff"):
     t0 = time.time()
     # the sweep measures the provisional set (the paper's law): a calibration/<grade>.json must not change its points
     # a point without fast_start runs at a constant rate (as every point did before it existed), whatever the presets say
+    # (and one without fast_start_until ends it at the default, whatever a preset says)
     t = scene.build(test=test, grade=grade, seed=seed, plots=False, progress=False, verbose=False, calibration=P.PROVISIONAL_NAME,
-                    **dict({"fast_start": 1.0}, **fields))
+                    **dict({"fast_start": 1.0, "fast_start_until": P.Params.fast_start_until}, **fields))
     s = scene.run(t)
     rec = dict(test=test, grade=grade, seed=seed, fields=fields, wall_total_s=time.time() - t0,
                **{k: s.get(k) for k in ("fc_MPa", "ft_MPa", "E_GPa", "eps_peak", "steps", "wall_s", "n_particles", "stop_reason")})

@@ -144,6 +144,14 @@ def test_fast_start_study_pairs_seeds_and_choice_by_hand():
     # a factor must have been run at every point of the study: 8 was not run at the second point
     rows.append(dict(r, test="brazilian", label="n4000", fast_start=4.0, diff_pct=0.1, E_diff_pct=None))
     assert T.fs_choice(rows, 2.0) == 1.0
+    # a later end (fs_until_choice): run at 8 at every point of its test, each within 1 % / 2.5 %; fs_choice ignores it
+    r = dict(r, test="compression")
+    assert r["until"] == 2e-4
+    late = dict(r, until=2e-3, diff_pct=0.9, E_diff_pct=-2.0)
+    assert T.fs_until_choice([r, late], "compression", 2.0) == 2e-3
+    assert T.fs_until_choice([r, dict(late, diff_pct=1.1)], "compression", 2.0) == 2e-4  # 1.1 % > 1 %
+    assert T.fs_until_choice([r, dict(r, label="n4000"), late], "compression", 2.0) == 2e-4  # not run at n4000
+    assert T.fs_choice([r, dict(late, diff_pct=5.0)], 2.0) == 8.0
 
 
 def test_too_fast_a_fast_start_is_refused_by_name(tmp_path, capsys, private_packing_cache):
@@ -191,6 +199,8 @@ def test_the_presets_fast_start_and_its_limit_match_the_kept_study():
     for name in ("fast", "balanced", "accurate", "lab"):
         for test in P.TESTS:
             assert P.PRESETS[name][test]["fast_start"] == P.FAST_START
+            assert P.PRESETS[name][test]["fast_start_until"] == P.FAST_START_UNTIL[test] == T.fs_until_choice(rows, test, 2.0)
+    rows = [r for r in rows if r.get("until", 2e-4) == 2e-4]  # the limit: from the factors at the default end
     ok = [r["strain_per_transit"] for r in rows if abs(r["diff_pct"]) <= 1.0 and abs(r.get("E_diff_pct") or 0) <= 2.5]
     bad = [r["strain_per_transit"] for r in rows if not (abs(r["diff_pct"]) <= 1.0 and abs(r.get("E_diff_pct") or 0) <= 2.5)]
     assert bad and max(ok) <= loading.MAX_STRAIN_PER_TRANSIT < min(bad)

@@ -53,7 +53,8 @@ def run(n, threads, strain_rate, seed, fast_start=1.0):
                "--fast-start", str(fast_start), "--no-plots",
                "--out", out]
         s = run_summary(cmd, out, REPO)
-    return {k: s[k] for k in ("n_particles", "steps", "wall_s", "fc_MPa")} | dict(n=n, threads=threads, strain_rate=strain_rate, fast_start=fast_start)
+    return {k: s[k] for k in ("n_particles", "steps", "wall_s", "fc_MPa")} | dict(n=n, threads=threads, strain_rate=strain_rate, fast_start=fast_start,
+                                                                           fast_start_until=s.get("fast_start_until"))
 
 
 def slope(xs, ys):

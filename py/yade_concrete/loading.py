@@ -21,7 +21,8 @@ loading, provided the designated rate holds over the latter half. Measured (`scr
 bench/tradeoff/fast_start.md, bench/README.md "Session 14"): at 8x, fc' and ft stayed within 0.8 % of the constant
 rate's (the same seeds; their seed spreads are 0.5-1.9 %) and E within 1.8 %, at 2,000-20,000 spheres, with 45-61 %
 fewer steps. The rate matters only where bonds break: the fast start ends at 51-59 % of the peak strain in
-compression and 56-70 % in splitting.
+compression and 56-70 % in splitting. Until 2e-3 of the bonds are broken (the presets', params.FAST_START_UNTIL,
+session 15) it ends at 62-67 % / 77-85 %, fc' within 0.9 % and ft within 0.6 %, with 54-56 % / 68-74 % fewer steps.
 """
 import math
 

@@ -92,22 +92,19 @@ COMMON = {"poisson": 0.2, "friction_angle": 30.0, "density": 2340.0}
 # the constant rate at which it was calibrated, unless --fast-start is given.
 FAST_START = 8.0
 CALIBRATED_FAST_START_TESTS = ("brazilian",)
-# Where the presets' fast start ends (Params.fast_start_until, the fraction of the bonds broken), per test:
-# tradeoff.fs_until_choice of the same study, the latest end of tradeoff.FS_UNTIL that kept every point within half the
-# balanced tolerance (session 15).
-FAST_START_UNTIL = {"compression": 2e-4, "brazilian": 2e-4}
+# Where the presets' fast start ends (Params.fast_start_until, the fraction of the bonds broken): tradeoff.fs_until_choice
+# of the same study in each test, the latest end of tradeoff.FS_UNTIL that kept every point within half the balanced
+# tolerance (session 15): 2e-3, ten times the first bonds' 2e-4 (Params' default, at which the study's earlier runs
+# were made), in both tests. At 2e-3 fc' moved by at most 0.9 % and ft by 0.6 % at 2,000-20,000 spheres, with 54-56 % /
+# 68-74 % fewer steps than at a constant rate (45-50 % / 52-61 % until 2e-4).
+FAST_START_UNTIL = 2e-3
 FAST_START_FIELDS = ("fast_start", "fast_start_until")  # a preset's fields of its fast start (calibrate.Setup.fields leaves them out)
-
-
-def _fs(test):
-    return {"fast_start": FAST_START, "fast_start_until": FAST_START_UNTIL[test]}
-
-
+_FS = {"fast_start": FAST_START, "fast_start_until": FAST_START_UNTIL}
 PRESETS = {
-    "fast": {t: {"n": 2000, "dt_safety": 0.8, "strain_rate": 2.0, "damping": 0.4, **_fs(t)} for t in ("compression", "brazilian")},
-    "balanced": {t: {"n": 2000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4, **_fs(t)} for t in ("compression", "brazilian")},
-    "accurate": {t: {"n": 4000, "dt_safety": 0.5, "strain_rate": 0.25, "damping": 0.4, **_fs(t)} for t in ("compression", "brazilian")},
-    "lab": {t: {"diameter": 0.150, "n": None, **_fs(t)} for t in ("compression", "brazilian")},
+    "fast": {t: {"n": 2000, "dt_safety": 0.8, "strain_rate": 2.0, "damping": 0.4, **_FS} for t in ("compression", "brazilian")},
+    "balanced": {t: {"n": 2000, "dt_safety": 0.8, "strain_rate": 1.0, "damping": 0.4, **_FS} for t in ("compression", "brazilian")},
+    "accurate": {t: {"n": 4000, "dt_safety": 0.5, "strain_rate": 0.25, "damping": 0.4, **_FS} for t in ("compression", "brazilian")},
+    "lab": {t: {"diameter": 0.150, "n": None, **_FS} for t in ("compression", "brazilian")},
 }
 DEFAULT_PRESET = "balanced"
 
@@ -231,7 +228,7 @@ class Params:
     strain_rate_source: str = None  # set by resolve when no strain_rate is given: the preset's rate, or its size-scaled one (size_scaled_rate)
     fast_start: float = 1.0  # platens this many times faster than strain_rate until damage begins (loading.py); 1: a constant rate
     fast_start_source: str = None  # set by resolve when a preset gave fast_start (then capped to the specimen, loading.max_fast_start)
-    fast_start_until: float = 2e-4  # the fraction of the initial bonds damaged that ends a fast start (at least one bond)
+    fast_start_until: float = 2e-4  # the fraction of the initial bonds damaged that ends a fast start (at least one bond); the presets': FAST_START_UNTIL
     fast_start_load: float = 0.5  # where bond strengths scatter (weibull_modulus > 0): the fraction of the grade's lab strength (the anticipated one) whose stress ends a fast start instead
     fast_start_ramp: float = 2.0  # wave transits of the loaded length over which a fast start slows to strain_rate
     damping: float = 0.4  # NewtonIntegrator.damping = alpha of the paper's eq. (9)

@@ -77,7 +77,7 @@ def test_platens_fast_then_at_the_rate(runs):
     s, res, rate = d["series"], d["res"], 1.0
     assert d["speed0"] == pytest.approx(0.5 * 4.0 * rate * d["L0"], rel=1e-12)  # each platen: rate x L0 / 2
     # a row's strain_rate is the platens' rate over the sample period it ends
-    onset = loading.onset_count(d["bonds"], 2e-4)
+    onset = loading.onset_count(d["bonds"], d["p"].fast_start_until)  # the preset's end (params.FAST_START_UNTIL)
     k = int(np.argmax(s["broken_total"] >= onset))  # the sample at which damage began
     assert k > 3 and (s["strain_rate"][:k + 1] == 4.0 * rate).all() and s["strain_rate"][k + 1] < 4.0 * rate
     assert res["fast_start_end_strain"] == s["strain"][k] and res["fast_start_end_step"] == int(s["step"][k])
@@ -199,7 +199,7 @@ def test_the_presets_fast_start_and_its_limit_match_the_kept_study():
     for name in ("fast", "balanced", "accurate", "lab"):
         for test in P.TESTS:
             assert P.PRESETS[name][test]["fast_start"] == P.FAST_START
-            assert P.PRESETS[name][test]["fast_start_until"] == P.FAST_START_UNTIL[test] == T.fs_until_choice(rows, test, 2.0)
+            assert P.PRESETS[name][test]["fast_start_until"] == P.FAST_START_UNTIL == T.fs_until_choice(rows, test, 2.0) == 2e-3
     rows = [r for r in rows if r.get("until", 2e-4) == 2e-4]  # the limit: from the factors at the default end
     ok = [r["strain_per_transit"] for r in rows if abs(r["diff_pct"]) <= 1.0 and abs(r.get("E_diff_pct") or 0) <= 2.5]
     bad = [r["strain_per_transit"] for r in rows if not (abs(r["diff_pct"]) <= 1.0 and abs(r.get("E_diff_pct") or 0) <= 2.5)]
@@ -235,7 +235,7 @@ def test_scattered_bonds_end_the_fast_start_at_a_stress(private_packing_cache):
     assert t.p.calibrated and t.p.weibull_modulus > 0
     res = yade_concrete.run(t)
     s = {k: np.array(v, float) for k, v in t.series.items()}
-    bonds = len(t.pairs)
+    bonds, until = len(t.pairs), t.p.fast_start_until
     O.reset()
     assert res["fast_start_load"] == 0.3 and res["fast_start_stress_MPa"] == pytest.approx(8.724, rel=1e-12)
     assert "fast_start_until" not in res
@@ -244,8 +244,8 @@ def test_scattered_bonds_end_the_fast_start_at_a_stress(private_packing_cache):
     assert (s["strain_rate"][:k + 1] == 4.0 * t.p.strain_rate).all() and s["strain_rate"][k + 1] < 4.0 * t.p.strain_rate
     assert res["fast_start_end_strain"] == s["strain"][k] and res["fast_start_end_step"] == int(s["step"][k])
     # the damage rule would have ended it at least 3 samples earlier: bonds broke long before
-    j = int(np.argmax(s["broken_total"] >= loading.onset_count(bonds, 2e-4)))
-    assert s["broken_total"][j] >= loading.onset_count(bonds, 2e-4) and j + 3 <= k
+    j = int(np.argmax(s["broken_total"] >= loading.onset_count(bonds, until)))
+    assert s["broken_total"][j] >= loading.onset_count(bonds, until) and j + 3 <= k
     assert res["i_peak"] > k
 
 

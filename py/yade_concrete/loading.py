@@ -44,6 +44,12 @@ def anticipated_strength(lab, test):
     return 1e6 * (lab["fc_MPa"] if test == "compression" else lab["ft_MPa"])
 
 
+def peak_while_fast(end_step, peak_step):
+    """Whether the peak (at peak_step) came before the fast start ended (at end_step; None: it never ended), i.e. was
+    loaded at the fast rate instead of the test's."""
+    return peak_step is not None and (end_step is None or peak_step <= end_step)
+
+
 def transit_time(length, young, density, porosity):
     """Time a bar wave takes over `length` of a bonded packing: length / sqrt(young / (density (1 - porosity))).
 

@@ -434,6 +434,8 @@ class LabTest:
             e_txt = "" if self.result.get("E_GPa") is None else f"E = {self.result['E_GPa']:.2f} GPa, "  # the splitting test has no E
             print(f"[yade-concrete] {self.p.test} {self.p.grade} {self.p.law}: stopped at step {O.iter} ({reason}); "
                   f"{k} = {self.result[k]:.3f}, {e_txt}{self.wall_s:.1f} s", flush=True)
+        if self.result.get("fast_start_warning"):
+            print(f"[yade-concrete] warning: {self.result['fast_start_warning']}", flush=True)
         if self.out is not None:
             self.out.finish(self)
         stop_after_step()
@@ -478,6 +480,11 @@ class LabTest:
         s["E_voigt_GPa"] = measure.voigt_modulus(self.bond_kn, self.bond_l2, self.volume, p.poisson) / 1e9
         s["E_voigt_gauge_GPa"] = self.voigt_gauge() / 1e9
         s = measure.summarize(self.series, p, s)
+        if p.fast_start > 1 and s.get("i_peak") is not None and loading.peak_while_fast(self.onset_step, int(self.series["step"][s["i_peak"]])):
+            what = ("the stress never reached " + format(self.onset_stress / 1e6, ".3g") + f" MPa ({P.cli_flag('fast_start_load')})"
+                    if getattr(self, "onset_stress", None) is not None else f"damage began too late ({P.cli_flag('fast_start_until')})")
+            s["fast_start_warning"] = (f"the peak came before the fast start ended ({what}): it was loaded {p.fast_start:g}x faster "
+                                       f"than the strain rate; run again with {P.cli_flag('fast_start')} 1, or end the fast start earlier")
         s["lab"] = P.LAB[p.grade]
         return s
 

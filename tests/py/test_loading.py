@@ -287,3 +287,20 @@ def test_calibrated_fast_start_tests_match_the_kept_study():
         {(g, t) for g in P.GRADES for t in P.TESTS}
     assert all(len(r["seeds"]) >= 10 for r in rows)
     assert tuple(T.fs_grade_choice(rows, 2.0)) == P.CALIBRATED_FAST_START_TESTS
+
+
+def test_a_peak_inside_the_fast_start_is_named(private_packing_cache):
+    """Scattered bonds weaker than the grade's lab strength: the stress never reaches half of it (14.54 MPa), so the
+    whole test ran fast. The summary says so, and how to run it right; loading.peak_while_fast by hand."""
+    import yade_concrete
+    from yade import O
+
+    assert loading.peak_while_fast(None, 500) and loading.peak_while_fast(600, 500) and not loading.peak_while_fast(400, 500)
+    assert not loading.peak_while_fast(None, None)
+    t = yade_concrete.compression(grade="C25", n=400, seed=3, calibration="provisional", weibull_modulus=1.0, tensile_strength=3e6,
+                                  cohesion=3e6, fast_start=4.0, progress=False, verbose=False)
+    res = yade_concrete.run(t)
+    O.reset()
+    assert res["fc_MPa"] < 14.54 and res["fast_start_end_step"] is None
+    w = res["fast_start_warning"]
+    assert "never reached 14.5 MPa (--fast-start-load)" in w and "4x faster" in w and "--fast-start 1" in w

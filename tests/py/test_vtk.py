@@ -16,7 +16,7 @@ def test_vtk_snapshots_are_written_and_parse():
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "run")
         r = subprocess.run([os.path.join(boot.build_dir(), "yade-concrete"), "-n", "-x", os.path.join(boot.REPO, "scripts", "brazilian.py"),
-                            "--n", "300", "--vtk", "3000", "--no-plots",
+                            "--n", "300", "--vtk", "1000", "--no-plots",  # ~2,500 steps (with the presets' fast start)
                             "--calibration", "provisional", "--out", out], env=ENV, capture_output=True, text=True, timeout=600)
         assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
         snaps = sorted(glob.glob(os.path.join(out, "vtk", "snap-*.vtm")), key=lambda f: int(f.rsplit("-", 1)[1][:-4]))

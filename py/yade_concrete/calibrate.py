@@ -63,8 +63,10 @@ def run_one(fields, runs_dir):
 
     t0 = time.time()
     # the fields say everything (material, model, loading): no calibration/<grade>.json may fill in the rest
-    # without fast_start in the fields, a constant rate (the runs kept in calibration/runs/ were made so)
-    t = scene.build(plots=False, progress=False, verbose=False, calibration=P.PROVISIONAL_NAME, **dict({"fast_start": 1.0}, **fields))
+    # without fast_start in the fields, a constant rate (the runs kept in calibration/runs/ were made so), and without
+    # fast_start_until, Params' default end (not a preset's)
+    t = scene.build(plots=False, progress=False, verbose=False, calibration=P.PROVISIONAL_NAME,
+                    **dict({"fast_start": 1.0, "fast_start_until": P.Params.fast_start_until}, **fields))
     s = scene.run(t)
     res = {k: s.get(k) for k in ("fc_MPa", "ft_MPa", "E_GPa", "eps_peak", "steps", "wall_s", "n_particles", "stop_reason",
                                  "bonds_broken_tension", "bonds_broken_shear", "coordination", "porosity")}

@@ -100,7 +100,7 @@ def main(test, argv=None):
     print(f"[yade-concrete] {test} {p.grade} law={p.law}: {len(t.ids)} spheres, D={t.D*1e3:.1f} mm H={t.H*1e3:.1f} mm, "
           f"porosity {t.pk['porosity']:.3f}, bonds/sphere {t.coordination:.2f}, strain rate {p.strain_rate:g}/s"
           f"{'' if p.strain_rate_source is None else ' (' + p.strain_rate_source + ')'}"
-          f"{'' if p.fast_start == 1 else f', {p.fast_start:g}x that until ' + ('damage begins' if t.onset_stress is None else f'the stress reaches {t.onset_stress / 1e6:.3g} MPa') + ' (fast start' + ('' if p.fast_start_source is None else ', ' + p.fast_start_source) + ')'}"
+          f"{'' if p.fast_start == 1 else f', {p.fast_start:g}x that until {t.fast_start_end()} (fast start' + ('' if p.fast_start_source is None else ', ' + p.fast_start_source) + ')'}"
           f", output {out}", flush=True)
     res = scene.run(t, max_steps)
     return res

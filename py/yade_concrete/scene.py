@@ -237,6 +237,10 @@ class LabTest:
         ps = self.pair_set
         return sum(1 for I in O.interactions if I.isReal and (I.id1, I.id2) in ps and I.phys.omega > 0)
 
+    def fast_start_end(self):
+        """What ends this run's fast start, in words: 'damage begins' or 'the stress reaches X MPa'."""
+        return "damage begins" if self.onset_stress is None else f"the stress reaches {self.onset_stress / 1e6:.3g} MPa"
+
     def _fast_start(self, row):
         """The platens' rate after this sample (loading.fast_start_rate); records where the fast start ended: where
         damage began, or where the stress reached onset_stress."""
@@ -468,9 +472,9 @@ class LabTest:
                      spheres_per_particle=len(self.ids) / len(self.clump_ids), bonds_per_particle=2.0 * len(self.pairs) / len(self.clump_ids))
         if p.end_cap > 0:
             s.update(end_cap=p.end_cap, bonds_capped=int(getattr(self, "capped", 0)))
-        if p.fast_start > 1:  # where the fast start ended (None: damage never began, the whole run was fast)
+        if p.fast_start > 1:  # where the fast start ended (None: it never did, the whole run was fast)
             s.update(fast_start=p.fast_start, fast_start_ramp=p.fast_start_ramp,
-                     **(dict(fast_start_until=p.fast_start_until) if getattr(self, "onset_stress", None) is None else
+                     **(dict(fast_start_until=p.fast_start_until) if self.onset_stress is None else
                         dict(fast_start_load=p.fast_start_load, fast_start_stress_MPa=self.onset_stress / 1e6)),
                      fast_start_strain_per_transit=p.strain_rate * p.fast_start * self.transit,
                      fast_start_end_step=None if self.onset_step is None else int(self.onset_step),  # the series' step
@@ -481,8 +485,8 @@ class LabTest:
         s["E_voigt_gauge_GPa"] = self.voigt_gauge() / 1e9
         s = measure.summarize(self.series, p, s)
         if p.fast_start > 1 and s.get("i_peak") is not None and loading.peak_while_fast(self.onset_step, int(self.series["step"][s["i_peak"]])):
-            what = ("the stress never reached " + format(self.onset_stress / 1e6, ".3g") + f" MPa ({P.cli_flag('fast_start_load')})"
-                    if getattr(self, "onset_stress", None) is not None else f"damage began too late ({P.cli_flag('fast_start_until')})")
+            what = (f"damage began too late ({P.cli_flag('fast_start_until')})" if self.onset_stress is None else
+                    f"the stress never reached {self.onset_stress / 1e6:.3g} MPa ({P.cli_flag('fast_start_load')})")
             s["fast_start_warning"] = (f"the peak came before the fast start ended ({what}): it was loaded {p.fast_start:g}x faster "
                                        f"than the strain rate; run again with {P.cli_flag('fast_start')} 1, or end the fast start earlier")
         s["lab"] = P.LAB[p.grade]

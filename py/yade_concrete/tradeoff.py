@@ -197,10 +197,32 @@ def fs_fields(f, factor, until=None):
     return out
 
 
+def fs_paired(test, pairs):
+    """The measures of runs paired by seed, [(seed, constant-rate record, fast-start record)]: {seeds, <strength>
+    (constant, fast: means), steps_constant, steps_fast, diff_pct (of the means), spread_pct (the constant runs' seed
+    spread), E_diff_pct (compression), steps_saved_pct, end_pct (where the fast start ended, in % of the peak strain,
+    mean), strain_per_transit}."""
+    k_s = KEYS[test][0]
+
+    def m(k, i):
+        v = [p[i][k] for p in pairs if p[i].get(k) is not None]
+        return statistics.mean(v) if v else None
+
+    row = dict(seeds=[s for s, _, _ in pairs], constant=m(k_s, 1), fast=m(k_s, 2), steps_constant=m("steps", 1), steps_fast=m("steps", 2))
+    row["diff_pct"] = 100 * (row["fast"] / row["constant"] - 1)
+    row["spread_pct"] = 100 * statistics.stdev([c[k_s] for _, c, _ in pairs]) / row["constant"] if len(pairs) > 1 else None
+    if "E_GPa" in KEYS[test]:
+        row["E_diff_pct"] = 100 * (m("E_GPa", 2) / m("E_GPa", 1) - 1)
+    row["steps_saved_pct"] = 100 * (1 - row["steps_fast"] / row["steps_constant"])
+    ends = [f["fast_start_end_strain"] / f["eps_peak"] for _, _, f in pairs if f.get("fast_start_end_strain") and f.get("eps_peak")]
+    row["end_pct"] = 100 * statistics.mean(ends) if ends else None
+    row["strain_per_transit"] = m("fast_start_strain_per_transit", 2)
+    return row
+
+
 def fast_start_study(recs, test="compression", seeds=(1, 2, 3)):
-    """[{label, fields, fast_start, seeds, <strength> (constant, fast), diff_pct, E_diff_pct, steps (constant, fast),
-    steps_saved_pct, end_pct, strain_per_transit}] from the kept runs: paired means over the seeds run both ways; end_pct is
-    where the fast start ended, in % of the peak strain (mean). A point without both runs is left out."""
+    """[{label, fields, fast_start, until, and fs_paired's measures}] from the kept runs: paired means over the seeds run
+    both ways. A point without both runs is left out."""
     k_s = KEYS[test][0]
     rows = []
     for lab, (f, ss, factors) in fs_points(test, seeds).items():
@@ -208,26 +230,9 @@ def fast_start_study(recs, test="compression", seeds=(1, 2, 3)):
         for x, u in fs_variants(factors):
             fast = {r["seed"]: r for r in recs if r["test"] == test and r["fields"] == fs_fields(f, x, u) and r.get(k_s)}
             both = sorted(set(const) & set(fast))
-            if not both:
-                continue
-
-            def m(d, k):
-                v = [d[s][k] for s in both if d[s].get(k) is not None]
-                return statistics.mean(v) if v else None
-
-            row = dict(label=lab, fields=f, fast_start=float(x), until=P.Params.fast_start_until if u is None else float(u),
-                       seeds=both, constant=m(const, k_s), fast=m(fast, k_s),
-                       steps_constant=m(const, "steps"), steps_fast=m(fast, "steps"))
-            row["diff_pct"] = 100 * (row["fast"] / row["constant"] - 1)
-            row["spread_pct"] = 100 * statistics.stdev([const[s][k_s] for s in both]) / row["constant"] if len(both) > 1 else None
-            if "E_GPa" in KEYS[test]:
-                row["E_diff_pct"] = 100 * (m(fast, "E_GPa") / m(const, "E_GPa") - 1)
-            row["steps_saved_pct"] = 100 * (1 - row["steps_fast"] / row["steps_constant"])
-            ends = [fast[s]["fast_start_end_strain"] / fast[s]["eps_peak"] for s in both
-                    if fast[s].get("fast_start_end_strain") and fast[s].get("eps_peak")]
-            row["end_pct"] = 100 * statistics.mean(ends) if ends else None
-            row["strain_per_transit"] = m(fast, "fast_start_strain_per_transit")
-            rows.append(row)
+            if both:
+                rows.append(dict(label=lab, fields=f, fast_start=float(x), until=P.Params.fast_start_until if u is None else float(u),
+                                 **fs_paired(test, [(s, const[s], fast[s]) for s in both])))
     return rows
 
 
@@ -286,30 +291,17 @@ def fs_grade_pairs(grade, test, seeds=FS_GRADE_SEEDS, fast_start=P.FAST_START, l
 
 
 def fs_grade_row(grade, test, pairs, fast_start=P.FAST_START, load=None):
-    """{grade, test, fast_start, load, seeds, constant, fast (means), diff_pct (of the means), paired_pct, paired_se_pct (mean and standard
-    error of the per-seed changes), E_diff_pct, steps_constant, steps_fast, steps_saved_pct, end_pct, strain_per_transit}
-    from [(seed, constant result, fast result)] (calibrate.run_one's); None without a pair."""
+    """{grade, test, fast_start, load, paired_pct, paired_se_pct (mean and standard error of the per-seed changes), and
+    fs_paired's measures (E_diff_pct None in splitting)} from [(seed, constant result, fast result)] (calibrate.run_one's);
+    None without a pair."""
     pairs = [(s, c, f) for s, c, f in pairs if c and f]
     if not pairs:
         return None
     k_s = KEYS[test][0]
-
-    def m(k, i):
-        v = [p[i][k] for p in pairs if p[i].get(k) is not None]
-        return statistics.mean(v) if v else None
-
     d = [100 * (f[k_s] / c[k_s] - 1) for _, c, f in pairs]
-    load = P.Params.fast_start_load if load is None else load
-    row = dict(grade=grade, test=test, fast_start=float(fast_start), load=float(load), seeds=[s for s, _, _ in pairs], constant=m(k_s, 1), fast=m(k_s, 2),
-               paired_pct=statistics.mean(d), paired_se_pct=statistics.stdev(d) / math.sqrt(len(d)) if len(d) > 1 else None,
-               spread_pct=100 * statistics.stdev([c[k_s] for _, c, _ in pairs]) / m(k_s, 1) if len(pairs) > 1 else None,
-               steps_constant=m("steps", 1), steps_fast=m("steps", 2), strain_per_transit=m("fast_start_strain_per_transit", 2))
-    row["diff_pct"] = 100 * (row["fast"] / row["constant"] - 1)
-    row["E_diff_pct"] = 100 * (m("E_GPa", 2) / m("E_GPa", 1) - 1) if "E_GPa" in KEYS[test] else None
-    row["steps_saved_pct"] = 100 * (1 - row["steps_fast"] / row["steps_constant"])
-    ends = [f["fast_start_end_strain"] / f["eps_peak"] for _, _, f in pairs if f.get("fast_start_end_strain") and f.get("eps_peak")]
-    row["end_pct"] = 100 * statistics.mean(ends) if ends else None
-    return row
+    return dict(grade=grade, test=test, fast_start=float(fast_start), load=float(P.Params.fast_start_load if load is None else load),
+                paired_pct=statistics.mean(d), paired_se_pct=statistics.stdev(d) / math.sqrt(len(d)) if len(d) > 1 else None,
+                **dict(dict(E_diff_pct=None), **fs_paired(test, pairs)))
 
 
 def fs_grade_choice(rows, tol_pct, fast_start=P.FAST_START, load=None):

@@ -1,12 +1,16 @@
 // yade-concrete: YADE functors of the paper's law; the physics is in ConcreteLaw.hpp.
 #include "Concrete.hpp"
 #include "AbiCheck.hpp"
+#include <core/Clump.hpp>
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
 #include <pkg/common/Sphere.hpp>
+#include <pkg/dem/NewtonIntegrator.hpp>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <numeric>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 #ifdef YADE_OPENMP
@@ -15,9 +19,10 @@
 
 namespace yade {
 
-YADE_PLUGIN((ConcreteMat)(ConcretePhys)(Ip2_ConcreteMat_ConcreteMat_ConcretePhys)(ConcreteConfinement)(Law2_ScGeom_ConcretePhys_Concrete)(ConcreteForceFlush));
+YADE_PLUGIN((ConcreteMat)(ConcretePhys)(Ip2_ConcreteMat_ConcreteMat_ConcretePhys)(ConcreteConfinement)(Law2_ScGeom_ConcretePhys_Concrete)(ConcreteForceFlush)(ConcreteAffineDamping));
 CREATE_LOGGER(Ip2_ConcreteMat_ConcreteMat_ConcretePhys);
 CREATE_LOGGER(Law2_ScGeom_ConcretePhys_Concrete);
+CREATE_LOGGER(ConcreteAffineDamping);
 
 namespace {
 	const char* badValue(const ConcreteMat& m)
@@ -415,6 +420,111 @@ void ConcreteForceFlush::action()
 		L.bufferSize = n;
 	}
 	L.bufferIter = scene->iter + 1;
+}
+
+namespace {
+	// the bodies ConcreteAffineDamping fits and damps: those NewtonIntegrator moves and damps, a clump as one body
+	inline bool affineDamped(const shared_ptr<Body>& b) { return b && b->isDynamic() && !b->isClumpMember() && b->state->isDamped && b->state->mass > 0; }
+}
+
+void ConcreteAffineDamping::action()
+{
+	if (!(damping >= 0 && damping < 1)) {
+		std::ostringstream msg;
+		msg << "ConcreteAffineDamping.damping = " << damping << " is invalid: it must be in [0, 1)";
+		throw std::invalid_argument(msg.str());
+	}
+	for (const auto& e : scene->engines) {
+		const NewtonIntegrator* newton = dynamic_cast<const NewtonIntegrator*>(e.get());
+		if (newton && !newton->dead && newton->damping != 0) {
+			scene->stopAtIter = scene->iter + 1;
+			std::ostringstream msg;
+			msg << "ConcreteAffineDamping: NewtonIntegrator.damping is " << newton->damping
+			    << ", so every body would be damped twice; set it to 0 (this engine does the damping)";
+			throw std::invalid_argument(msg.str());
+		}
+	}
+	scene->forces.sync();
+	const BodyContainer& bodies  = *scene->bodies;
+	const long           n       = long(bodies.size());
+	const int            threads = maxThreads();
+	if (sums.size() != size_t(threads)) sums.resize(threads);
+	for (auto& s : sums)
+		s = FitSums();
+	// the fit's sums about a reference point (the first damped body), so that nothing cancels far from the origin
+	Vector3r ref = Vector3r::Zero();
+	for (long i = 0; i < n; i++)
+		if (affineDamped(bodies[i])) {
+			ref = bodies[i]->state->pos;
+			break;
+		}
+#pragma omp parallel for schedule(static)
+	for (long i = 0; i < n; i++) {
+		const shared_ptr<Body>& b = bodies[i];
+		if (!affineDamped(b)) continue;
+		const State& st = *b->state;
+		FitSums&     s  = sums[threadNum()];
+		const Real   m  = st.mass;
+		const Vector3r d = st.pos - ref;
+		s.mass += m;
+		s.mx += m * d;
+		s.mv += m * st.vel;
+		s.mxx += m * d * d.transpose();
+		s.mvx += m * st.vel * d.transpose();
+	}
+	FitSums t;
+	for (const auto& s : sums) {
+		t.mass += s.mass;
+		t.mx += s.mx;
+		t.mv += s.mv;
+		t.mxx += s.mxx;
+		t.mvx += s.mvx;
+	}
+	if (t.mass <= 0) return; // nothing to damp
+	const Vector3r xc = t.mx / t.mass, v0 = t.mv / t.mass;
+	const Matrix3r S = t.mxx - t.mass * xc * xc.transpose(), B = t.mvx - t.mass * v0 * xc.transpose();
+	// G = B S^-1 in the least-squares sense: S is singular for bodies on a plane or a line (G is then the
+	// minimum-norm fit), and for one body (G = 0)
+	const Real tol = 1e-12 * S.trace();
+	Matrix3r   G   = Matrix3r::Zero();
+	if (S.trace() > 0) {
+		Eigen::JacobiSVD<Matrix3r> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
+		Vector3r                   inv = Vector3r::Zero();
+		for (int k = 0; k < 3; k++)
+			if (svd.singularValues()[k] > tol) inv[k] = 1 / svd.singularValues()[k];
+		G = B * svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
+	}
+	velGrad = G;
+	meanVel = v0;
+	const Vector3r spin(0.5 * (G(2, 1) - G(1, 2)), 0.5 * (G(0, 2) - G(2, 0)), 0.5 * (G(1, 0) - G(0, 1))); // the field's rotation
+	const Real     dt   = scene->dt;
+	const bool     energy = scene->trackEnergy;
+	const Vector3r c    = ref + xc;
+#pragma omp parallel for schedule(static)
+	for (long i = 0; i < n; i++) {
+		const shared_ptr<Body>& b = bodies[i];
+		if (!affineDamped(b)) continue;
+		const State&     st = *b->state;
+		const Body::id_t id = b->getId();
+		Vector3r         f = scene->forces.getForce(id), m = scene->forces.getTorque(id);
+		if (b->isClump()) b->shape->cast<Clump>().addForceTorqueFromMembers(&st, scene, f, m);
+		const Vector3r vf = st.vel - v0 - G * (st.pos - c), wf = st.angVel - spin;
+		Vector3r       df, dm;
+		for (int k = 0; k < 3; k++) {
+			df[k] = yade_concrete::dampingIncrement(f[k], vf[k], damping, Real(0.5) * dt / st.mass);
+			dm[k] = yade_concrete::dampingIncrement(m[k], wf[k], damping, b->isAspherical() || st.inertia[k] <= 0 ? Real(0) : Real(0.5) * dt / st.inertia[k]);
+		}
+		// synced container, one body per iteration: adds to this body's total directly (race-free)
+		scene->forces.addForceUnsynced(id, df);
+		scene->forces.addTorqueUnsynced(id, dm);
+		if (energy) sums[threadNum()].dissipated += (vf.cwiseAbs().dot(f.cwiseAbs()) + wf.cwiseAbs().dot(m.cwiseAbs())) * damping * dt;
+	}
+	if (energy) {
+		Real e = 0;
+		for (const auto& s : sums)
+			e += s.dissipated;
+		scene->energy->add(e, "nonviscDamp", nonviscDampIx, false);
+	}
 }
 
 Real Law2_ScGeom_ConcretePhys_Concrete::elasticEnergy() const

@@ -200,4 +200,43 @@ public:
 };
 REGISTER_SERIALIZABLE(ConcreteForceFlush);
 
+// clang-format off
+class ConcreteAffineDamping : public GlobalEngine {
+public:
+	void action() override;
+	// per-thread sums of the affine fit (scratch, reused every step: the step allocates nothing)
+	struct FitSums {
+		Real     mass = 0;
+		Vector3r mx = Vector3r::Zero(), mv = Vector3r::Zero();
+		Matrix3r mxx = Matrix3r::Zero(), mvx = Matrix3r::Zero();
+		Real     dissipated = 0;
+		char     pad[64]; // keeps two threads' sums off one cache line
+	};
+	std::vector<FitSums> sums;
+	DECLARE_LOGGER;
+	YADE_CLASS_BASE_DOC_ATTRS(ConcreteAffineDamping, GlobalEngine,
+		"Cundall's non-viscous damping, eq. (9) of [MaarifGaoLi]_ ($F-\\alpha\\,\\mathrm{sgn}(v)|F|$ per component), applied to "
+		"each body's velocity *fluctuation* about the affine velocity field that fits all dynamic bodies best (yade-concrete "
+		"plugin), instead of to its absolute velocity as :yref:`NewtonIntegrator.damping` does in an aperiodic scene. "
+		"A specimen between moving platens deforms with a velocity field $v\\approx v_0+G(x-x_c)$ whose sign, not the "
+		"vibrations', then sets the sign of the damping: the damping pushes every body back against its steady motion, "
+		"which loads the specimen like a rate-dependent resistance (bench/README.md, session 16). Damping the fluctuation "
+		"$v-v_0-G(x-x_c)$ (and $\\omega$ minus the field's spin) removes vibrations only, as :yref:`NewtonIntegrator` does "
+		"with the cell's velocity gradient in periodic scenes.\n\n"
+		"Every step: $v_0$, $x_c$ and $G$ by mass-weighted least squares over the dynamic, damped (:yref:`State.isDamped`) "
+		"bodies that are not clump members (a clump counts as one body, with its members' forces), then the damping's "
+		"change of each such body's force and torque is added to ``O.forces``, in the second-order form of "
+		":yref:`NewtonIntegrator` (first order for the torque of an aspherical body). Place it right before "
+		":yref:`NewtonIntegrator`, whose own :yref:`damping<NewtonIntegrator.damping>` must then be 0 (the engine stops the "
+		"run otherwise: the two would damp twice). Gravity is not damped. With ``O.trackEnergy`` it adds ``nonviscDamp`` to "
+		"``O.energy``, as NewtonIntegrator does.",
+		((Real, damping, 0.4, , "$\\alpha$ of eq. (9), in [0, 1)."))
+		((Matrix3r, velGrad, Matrix3r::Zero(), Attr::readonly, "$G$ of the last step's fit [1/s]."))
+		((Vector3r, meanVel, Vector3r::Zero(), Attr::readonly, "$v_0$ of the last step's fit: the damped bodies' centre-of-mass velocity [m/s]."))
+		((int, nonviscDampIx, -1, (Attr::hidden | Attr::noSave), "Index in O.energy"))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(ConcreteAffineDamping);
+
 } // namespace yade

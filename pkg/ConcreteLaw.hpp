@@ -251,6 +251,17 @@ inline double pairUniform(long id1, long id2, long seed)
 // Weibull variate of modulus m scaled to mean 1: (-ln(1-u))^(1/m) / Gamma(1 + 1/m)
 inline double weibullFactor(double u, double m) { return std::pow(-std::log1p(-u), 1.0 / m) / std::tgamma(1.0 + 1.0 / m); }
 
+// Cundall's non-viscous damping, eq. (9): F - alpha sgn(v) |F|, per component, in the second-order form of YADE's
+// NewtonIntegrator (the sign of f (v + dt f / 2m), the velocity half a step on). Returns the change of the force
+// component f: -alpha f where f pushes along that velocity, +alpha f where it pushes against it, 0 where the product
+// is 0. v is the velocity the damping acts on (ConcreteAffineDamping: the fluctuation about the affine field);
+// halfDtOverMass is dt / 2m (dt / 2I for a torque; 0 gives the first-order form sgn(f v)).
+template <class Real> inline Real dampingIncrement(Real f, Real v, Real alpha, Real halfDtOverMass)
+{
+	const Real s = f * (v + halfDtOverMass * f);
+	return s > 0 ? -alpha * f : (s < 0 ? alpha * f : Real(0));
+}
+
 // Checks of material values; each returns the name of the first bad attribute, or nullptr.
 // young: finite and > 0; poisson (the Ks/Kn ratio): finite and >= 0; frictionAngle in [0, pi/2);
 // density finite and > 0; cohesion and tensileStrength finite and >= 0 (+inf is allowed: unbreakable).

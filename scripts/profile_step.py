@@ -10,7 +10,8 @@ bonding; the instruction count of those steps against N is docs/profile.md's ses
 
 `--timing [--n N] [--strain-rate R] [--steps K]` instead: YADE's own engine timers (O.timingEnabled, wall clock)
 over the whole loading of the scene, or its first K steps, printed as ms per step for each engine, e.g.
-`build/yade-concrete -j2 -n -x scripts/profile_step.py --timing --n 10000 --strain-rate 0.585`.
+`build/yade-concrete -j2 -n -x scripts/profile_step.py --timing --n 10000 --strain-rate 0.585`; `--damping-frame affine`:
+the scene with ConcreteAffineDamping, whose share of the step shows in the table.
 """
 import argparse
 import os
@@ -23,13 +24,15 @@ ap.add_argument("--timing", action="store_true")
 ap.add_argument("--n", type=int, default=2000)
 ap.add_argument("--strain-rate", type=float, default=None)
 ap.add_argument("--steps", type=int, default=None)
+ap.add_argument("--damping-frame", default="absolute", choices=("absolute", "affine"), help="Params.damping_frame (affine: ConcreteAffineDamping's share shows)")
 a = ap.parse_args(sys.argv[1:])
 if "yade" not in sys.modules:
     from yade_concrete import boot; boot.boot()
 from yade_concrete import params as P, scene
 from yade import O, wrapper
 kw = {"strain_rate": a.strain_rate} if a.strain_rate else {}
-p = P.resolve(test="compression", n=a.n, plots=False, progress=False, calibration=P.PROVISIONAL_NAME, fast_start=1.0, **kw)  # the paper's law, as docs/profile.md
+p = P.resolve(test="compression", n=a.n, plots=False, progress=False, calibration=P.PROVISIONAL_NAME, fast_start=1.0,
+              damping_frame=a.damping_frame, **kw)  # the paper's law, as docs/profile.md
 t = scene.LabTest(p, out=None, verbose=False)
 if a.direct:
     O.engines = [e for e in O.engines if e.label != "forceFlush"]

@@ -3,7 +3,7 @@ strain rate and damping around a base point; errors against the most accurate po
 (markdown + JSON) and a Pareto plot (error against wall time).
 
     /usr/bin/python3 scripts/tradeoff.py [--tests compression,brazilian] [--seeds 1,2,3] [--out bench/tradeoff]
-    /usr/bin/python3 scripts/tradeoff.py --quasi-static [--tests compression] [--seeds 1,2] [--n 1000,2000,4000,10000,20000]
+    /usr/bin/python3 scripts/tradeoff.py --quasi-static [--tests compression] [--seeds 1,2] [--n 1000,2000,4000,10000,20000] [--damping-frame affine]
 
     /usr/bin/python3 scripts/tradeoff.py --fast-start [--tests compression,brazilian] [--seeds 1,2,3] [--points fast,balanced,accurate,n4000,n10000,n20000]
 
@@ -25,7 +25,9 @@ fraction of the lab strength that ends it; default the presets' factor at the de
 still moved between 0.25 and 0.5/s (tradeoff.qs_rates, QS_N; --n runs some of the sizes), each rate on the same seeds; writes quasi_static.json (compression; read by
 scripts/bench_scaling.py) or quasi_static_<test>.json, and the same .md, into --out, with every size whose runs are
 kept there, a fit of each size's strength against the rate (f0 + a rate^p) and the rate read off it, and the
-exponents of both rates against n (params.QS_RATE_EXPONENT holds the fit's).
+exponents of both rates against n (params.QS_RATE_EXPONENT holds the fit's). --damping-frame affine: the same study
+with the damping of the velocity fluctuation (Params.damping_frame, ConcreteAffineDamping; 0.25/s the slowest rate at
+every size, tradeoff.QS_SLOWEST_FRAME; up to 4/s, QS_RATES_FRAME), written to quasi_static[_<test>]_affine.json and .md.
 
 Every run is kept as one JSON in the results folder: a stopped sweep resumes where it was.
 """
@@ -47,11 +49,15 @@ def main():
     ap.add_argument("--reverse", action="store_true", help="run the points most expensive first (a second sweep process on the same folder)")
     ap.add_argument("--quasi-static", action="store_true", help="the quasi-static rate of each size (see above)")
     ap.add_argument("--n", help="--quasi-static: the sizes to run (default: all of tradeoff.QS_N)")
+    ap.add_argument("--damping-frame", default="absolute", choices=("absolute", "affine"),
+                    help="--quasi-static: the velocity the damping acts on (Params.damping_frame); affine writes quasi_static[_<test>]_affine")
     ap.add_argument("--fast-start", action="store_true", help="the fast start's effect and saving (see above)")
     ap.add_argument("--points", help="--fast-start: the points to run (labels of tradeoff.fs_points; default all)")
     ap.add_argument("--grades", help="--fast-start: instead, these calibrated grades (see above)")
     ap.add_argument("--variants", help="--fast-start --grades: factor:load pairs (see above)")
     a = ap.parse_args()
+    if a.damping_frame != "absolute" and not a.quasi_static:
+        sys.exit("tradeoff.py: error: --damping-frame goes with --quasi-static")
     if a.grades and not a.fast_start:
         sys.exit("tradeoff.py: error: --grades goes with --fast-start")
     from yade_concrete import boot
@@ -152,24 +158,26 @@ def quasi_static(a, tradeoff, output):
     sizes = [int(n) for n in given]
     for test in tests:
         k_s = tradeoff.KEYS[test][0]
-        recs = collect(a, tradeoff.qs_points(seeds, sizes, test), tradeoff, lambda test, fields, seed, r: f"{test} n {fields['n']} rate {fields['strain_rate']} "
+        frame = a.damping_frame
+        recs = collect(a, tradeoff.qs_points(seeds, sizes, test, frame), tradeoff, lambda test, fields, seed, r: f"{test} n {fields['n']} rate {fields['strain_rate']} "
                        f"seed {seed}: {k_s} {r[k_s]:.3f} {r['steps']} steps {r['wall_s']:.1f} s")
         # the table: every size whose runs are kept, not only those run now
-        recs += collect(argparse.Namespace(**dict(vars(a), table_only=True)), [p for p in tradeoff.qs_points(seeds, test=test) if p[1]["n"] not in sizes],
+        recs += collect(argparse.Namespace(**dict(vars(a), table_only=True)), [p for p in tradeoff.qs_points(seeds, test=test, frame=frame) if p[1]["n"] not in sizes],
                         tradeoff, None)
-        qs = tradeoff.quasi_static(recs, test=test)
-        name = tradeoff.qs_name(test)
+        qs = tradeoff.quasi_static(recs, test=test, frame=frame)
+        name = tradeoff.qs_name(test, frame)
         output.write_json(os.path.join(a.out, name + ".json"), {str(n): v for n, v in qs.items()})
         what = {"compression": "fc'", "brazilian": "ft"}[test]
-        lines = [f"`/usr/bin/python3 scripts/tradeoff.py --quasi-static --tests {test} --seeds {a.seeds}`: {a.grade} {test} (the provisional set), "
-                 f"damping {tradeoff.BASE['damping']}, dt_safety {tradeoff.BASE['dt_safety']}; {what} is the mean over the seeds, its change against "
+        flag = "" if frame == "absolute" else f" --damping-frame {frame}"
+        lines = [f"`/usr/bin/python3 scripts/tradeoff.py --quasi-static --tests {test} --seeds {a.seeds}{flag}`: {a.grade} {test} (the provisional set), "
+                 f"damping {tradeoff.BASE['damping']}{'' if frame == 'absolute' else ' of the velocity fluctuation (' + frame + ')'}, dt_safety {tradeoff.BASE['dt_safety']}; {what} is the mean over the seeds, its change against "
                  f"the slowest rate in %. The quasi-static rate is the fastest one within {tradeoff.QS_TOL_PCT:g} % (with every slower one); "
                  f"'-': a rate not in that size's study (tradeoff.qs_rates).", "",
-                 "| n | seeds | " + " | ".join(f"{v:g}/s: {what} MPa (change %), steps" for v in tradeoff.QS_RATES) + " | quasi-static rate | fit f0 + a rate^p: f0 MPa, p (slowest rate against f0 %) | the fit's quasi-static rate |",
-                 "|---|---|" + "---|" * len(tradeoff.QS_RATES) + "---|---|---|"]
+                 "| n | seeds | " + " | ".join(f"{v:g}/s: {what} MPa (change %), steps" for v in tradeoff.QS_RATES_FRAME[frame]) + " | quasi-static rate | fit f0 + a rate^p: f0 MPa, p (slowest rate against f0 %) | the fit's quasi-static rate |",
+                 "|---|---|" + "---|" * len(tradeoff.QS_RATES_FRAME[frame]) + "---|---|---|"]
         for n, v in qs.items():
             cells = [f"{v['rates'][r][k_s]:.2f} ({v['rates'][r]['diff_pct']:+.1f}), {v['rates'][r]['steps']:.0f}" if r in v["rates"] else "-"
-                     for r in tradeoff.QS_RATES]
+                     for r in tradeoff.QS_RATES_FRAME[frame]]
             lines.append(f"| {n} | {','.join(map(str, v['seeds']))} | " + " | ".join(cells) + f" | {'-' if v['rate'] is None else format(v['rate'], 'g') + '/s'} | "
                          + ("-" if v["fit"] is None else f"{v['fit']['f0']:.2f}, {v['fit']['p']:.2f} ({v['fit']['slowest_pct']:+.1f})")
                          + f" | {'-' if v['fit_rate'] is None else format(v['fit_rate'], '.3f') + '/s'} |")

@@ -34,6 +34,9 @@ def parser(test):
         t = types[name]
         conv = int if t in (int, "int") or name in ("n", "seed", "sample_every", "checkpoint_every") else float
         ap.add_argument(P.cli_flag(name), dest=name, type=conv, default=None)
+    ap.add_argument(P.cli_flag("damping_frame"), dest="damping_frame", default=None, choices=P.DAMPING_FRAMES,
+                    help="the velocity the damping acts on: absolute (NewtonIntegrator's, default) or affine (its fluctuation about the "
+                         "specimen's best-fit affine velocity field: ConcreteAffineDamping; a smaller rate effect, bench/README.md)")
     ap.add_argument(P.cli_flag("confinement_signed"), dest="confinement_signed", action="store_const", const=True, default=None,
                     help="confinement option: the mean stress counts tensile contact forces too (see docs/strength_ratio.md)")
     ap.add_argument(P.cli_flag("confinement_all_contacts"), dest="confinement_all_contacts", action="store_const", const=True, default=None,
@@ -101,6 +104,7 @@ def main(test, argv=None):
           f"porosity {t.pk['porosity']:.3f}, bonds/sphere {t.coordination:.2f}, strain rate {p.strain_rate:g}/s"
           f"{'' if p.strain_rate_source is None else ' (' + p.strain_rate_source + ')'}"
           f"{'' if p.fast_start == 1 else f', {p.fast_start:g}x that until {t.fast_start_end()} (fast start' + ('' if p.fast_start_source is None else ', ' + p.fast_start_source) + ')'}"
+          f"{'' if p.damping_frame == 'absolute' else f', damping {p.damping:g} of the velocity fluctuation ({p.damping_frame})'}"
           f", output {out}", flush=True)
     res = scene.run(t, max_steps)
     return res

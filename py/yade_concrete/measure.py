@@ -126,3 +126,31 @@ def summarize(series, p, extra):
     out["eps_peak_gauge"] = float(s["strain_gauge"][i]) if i is not None else math.nan
     out.update(extra)
     return out
+
+
+def affine_fit(pos, vel, mass):
+    """The affine velocity field v0 + G (x - xc) that fits the bodies' velocities best (mass-weighted least squares;
+    the same fit as ConcreteAffineDamping's, here in numpy): (v0, G, xc), v0 the centre-of-mass velocity.
+    pos, vel: (n, 3); mass: (n,)."""
+    pos, vel, mass = np.asarray(pos, float), np.asarray(vel, float), np.asarray(mass, float)
+    if pos.ndim != 2 or pos.shape[1] != 3 or vel.shape != pos.shape or mass.shape != (len(pos),):
+        raise ValueError(f"affine_fit: pos and vel must be (n, 3) and mass (n,), got {pos.shape}, {vel.shape}, {mass.shape}")
+    M = mass.sum()
+    xc, v0 = mass @ pos / M, mass @ vel / M
+    d = pos - xc
+    S, B = (d * mass[:, None]).T @ d, ((vel - v0) * mass[:, None]).T @ d
+    return v0, B @ np.linalg.pinv(S), xc
+
+
+def damping_bias(pos, vel, force, mass, axis=2):
+    """How far Cundall's damping of the absolute velocity (NewtonIntegrator in an aperiodic scene) is from damping the
+    fluctuation about the affine field (affine_fit): rms speed of the field and of the fluctuation, the share of bodies
+    whose velocity along `axis` has the field's sign there, and the share of force components whose damping sign,
+    sgn(f v), differs from sgn(f v_fluctuation) (0: the two dampings agree; 0.5: no relation)."""
+    v0, G, xc = affine_fit(pos, vel, mass)
+    field = v0 + (np.asarray(pos, float) - xc) @ G.T
+    fluct = np.asarray(vel, float) - field
+    f = np.asarray(force, float)
+    return {"field_rms": float(np.sqrt((field**2).sum(1).mean())), "fluct_rms": float(np.sqrt((fluct**2).sum(1).mean())),
+            "field_sign_share": float(np.mean(np.sign(vel[:, axis]) == np.sign(field[:, axis]))),
+            "damping_sign_differs": float(np.mean(np.sign(f * vel) != np.sign(f * fluct))), "G": G.tolist()}

@@ -113,6 +113,10 @@ def refuse(p):
         raise P.ParamError("mpi: --vtk is not supported (use VTKRecorder's parallelMode in a script)")
     if p.checkpoint_every:
         raise P.ParamError("mpi: --checkpoint-every is not supported (the scene is split across ranks)")
+    if p.damping_frame != "absolute":
+        # ConcreteAffineDamping fits the affine field to the bodies it sees: a worker sees only its subdomain's
+        raise P.ParamError(f"mpi: damping_frame ({P.cli_flag('damping_frame')}) {p.damping_frame!r} is not supported (each worker would fit "
+                           "the velocity field of its own subdomain only): run with the absolute damping or without --mpi")
     if p.fast_start != 1:
         raise P.ParamError(f"mpi: fast_start ({P.cli_flag('fast_start')}) {p.fast_start:g} is not supported (the master sets the platens' speed "
                            f"once, before the split): run with {P.cli_flag('fast_start')} 1")

@@ -119,15 +119,18 @@ DEFAULT_PRESET = "balanced"
 # unscaled is +6.4 % on fc' and +5.6 % on ft at n 10000 against 0.125/s). A smaller one keeps the
 # preset's rate: slower than it needs, never faster than measured. Beyond n 20000 the exponent is extrapolated.
 QS_RATE_EXPONENT = {"compression": -0.598, "brazilian": -0.481}
+# the same with the damping of the velocity fluctuation (damping_frame "affine"; `scripts/tradeoff.py --quasi-static
+# --tests <test> --seeds 1,2 --damping-frame affine`, bench/tradeoff/quasi_static*_affine.md, session 16)
+QS_RATE_EXPONENT_FRAME = {"absolute": QS_RATE_EXPONENT, "affine": {"compression": -0.583, "brazilian": None}}
 RATE_BASIS_PRESET = "balanced"  # the rate a preset without one (lab) scales
 
 
-def size_scaled_rate(rate, n_basis, n, test):
+def size_scaled_rate(rate, n_basis, n, test, frame="absolute"):
     """The strain rate of a specimen of n particles at the rate error that `rate` has at n_basis particles
-    (QS_RATE_EXPONENT; 3 significant digits); `rate` itself for n <= n_basis."""
+    (QS_RATE_EXPONENT_FRAME of the damping frame; 3 significant digits); `rate` itself for n <= n_basis."""
     if n <= n_basis:
         return rate
-    return float(f"{rate * (n / n_basis) ** QS_RATE_EXPONENT[test]:.3g}")
+    return float(f"{rate * (n / n_basis) ** QS_RATE_EXPONENT_FRAME[frame][test]:.3g}")
 
 
 def preset_fields(name, test):
@@ -173,6 +176,11 @@ def law_options_on(p):
     return {k: getattr(p, k) for k in LAW_OPTIONS
             if k not in ("rolling_stiffness", "joint_radius") and getattr(p, k) not in (None, False, 0, 0.0)}
 
+
+# the velocity Cundall's damping (eq. 9) acts on (Params.damping_frame): "absolute", NewtonIntegrator's own in an
+# aperiodic scene; "affine", the fluctuation about the best-fit affine velocity field (the plugin's ConcreteAffineDamping,
+# NewtonIntegrator.damping 0), as YADE damps periodic cells (bench/README.md, session 16)
+DAMPING_FRAMES = ("absolute", "affine")
 
 # particle shapes (Params.clump; specimen.clump_template): members on a line (2), a triangle (3), a tetrahedron (4)
 CLUMP_TEMPLATES = ("dimer", "trimer", "tetra")
@@ -232,6 +240,7 @@ class Params:
     fast_start_load: float = 0.5  # where bond strengths scatter (weibull_modulus > 0): the fraction of the grade's lab strength (the anticipated one) whose stress ends a fast start instead
     fast_start_ramp: float = 2.0  # wave transits of the loaded length over which a fast start slows to strain_rate
     damping: float = 0.4  # NewtonIntegrator.damping = alpha of the paper's eq. (9)
+    damping_frame: str = "absolute"  # DAMPING_FRAMES: the velocity the damping acts on (absolute: NewtonIntegrator's; affine: ConcreteAffineDamping's fluctuation)
     dt_safety: float = 0.8  # dt = dt_safety * stable_fraction(bond_range) * PWaveTimeStep (scene.py)
     platen_young: float = 200e9
     platen_friction: float = 30.0  # degrees
@@ -351,9 +360,11 @@ def _size_rate(p, name):
     if "strain_rate" not in pf or "n" not in pf:
         name, pf = RATE_BASIS_PRESET, PRESETS[RATE_BASIS_PRESET][p.test]
     n = estimate_n(p)
-    p.strain_rate = size_scaled_rate(pf["strain_rate"], pf["n"], n, p.test)
+    p.strain_rate = size_scaled_rate(pf["strain_rate"], pf["n"], n, p.test, p.damping_frame)
     p.strain_rate_source = (f"the {name} preset's {pf['strain_rate']:g}/s at n {pf['n']}" if n <= pf["n"] else
-                            f"the {name} preset's {pf['strain_rate']:g}/s at n {pf['n']} scaled to n {n} by (n/{pf['n']})^{QS_RATE_EXPONENT[p.test]:g}")
+                            f"the {name} preset's {pf['strain_rate']:g}/s at n {pf['n']} scaled to n {n} by "
+                            f"(n/{pf['n']})^{QS_RATE_EXPONENT_FRAME[p.damping_frame][p.test]:g}"
+                            + ("" if p.damping_frame == "absolute" else f" ({p.damping_frame} damping)"))
 
 
 def _positive(p, names, allow_zero=False):
@@ -386,6 +397,8 @@ def _validate(p):
         raise ParamError(f"friction_angle / platen_friction (degrees) must be in [0, 90), got {p.friction_angle}, {p.platen_friction}")
     if p.damping >= 1:
         raise ParamError(f"damping (--damping) must be in [0, 1), got {p.damping}")
+    if p.damping_frame not in DAMPING_FRAMES:
+        raise ParamError(f"damping_frame ({cli_flag('damping_frame')}) must be one of {', '.join(DAMPING_FRAMES)}, got {p.damping_frame!r}")
     if p.size_spread >= 0.5:
         raise ParamError(f"size_spread (--size-spread) must be in [0, 0.5), got {p.size_spread}")
     _positive(p, ["fast_start"])

@@ -273,6 +273,9 @@ class PeriodicTest:
         abi.check()
         if mode not in STRAIN_LIMIT:
             raise P.ParamError(f"periodic mode must be one of {sorted(STRAIN_LIMIT)}, got {mode!r}")
+        if p.damping_frame != "absolute":
+            raise P.ParamError(f"periodic cell: damping_frame ({P.cli_flag('damping_frame')}) {p.damping_frame!r} is not needed: in a periodic "
+                               "cell NewtonIntegrator already damps the fluctuation about the cell's velocity gradient")
         self.p, self.mode = p, mode
         self.sign = 1.0 if mode == "compression" else -1.0  # reported stress and strain positive in the loading sense
         self.strain_limit = float(strain_limit or STRAIN_LIMIT[mode])

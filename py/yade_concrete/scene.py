@@ -13,7 +13,8 @@ Engines: ForceResetter, InsertionSortCollider(Bo1_Sphere_Aabb, Bo1_Wall_Aabb), I
 a fixed time step dt = dt_safety * stable_fraction(bond_range) * PWaveTimeStep (long bonds need a smaller step:
 the stable step measured from the real bond stiffnesses is 0.64 PWaveTimeStep up to range 1.5, 0.32 at 2.0, 0.20
 at 2.5, MEASURED.md; GlobalStiffnessTimeStepper was tried and proposed 1.8 PWaveTimeStep on these bonded
-packings, which blew up within 20 steps), NewtonIntegrator(damping=alpha), one PyRunner every
+packings, which blew up within 20 steps), NewtonIntegrator(damping=alpha) (with damping_frame "affine": damping 0, and
+ConcreteAffineDamping(damping=alpha) right before it, newton_engines), one PyRunner every
 sample_every steps (sampling, stop rule, progress), a VTKRecorder only when asked.
 
 Bonding: the scene builder makes one step with Bo1_Sphere_Aabb.aabbEnlargeFactor = Ig2.interactionDetectionFactor
@@ -37,6 +38,17 @@ _current = None  # the LabTest the PyRunner samples
 def tick():
     if _current is not None:
         _current.sample()
+
+
+def newton_engines(p):
+    """NewtonIntegrator and the engines that go right before it: Cundall's damping (eq. 9) of the absolute velocity
+    (NewtonIntegrator.damping, YADE's own) or, with damping_frame "affine", of its fluctuation about the specimen's
+    best-fit affine velocity field (ConcreteAffineDamping; NewtonIntegrator.damping 0). Returns (newton, [engines])."""
+    from yade import wrapper as w
+
+    if p.damping_frame == "affine":
+        return w.NewtonIntegrator(damping=0.0, label="newton"), [w.ConcreteAffineDamping(damping=p.damping, label="affineDamping")]
+    return w.NewtonIntegrator(damping=p.damping, label="newton"), []
 
 
 def concrete_functors(p):
@@ -126,14 +138,15 @@ class LabTest:
                 self.confinement = conf
         self.bo1 = w.Bo1_Sphere_Aabb(aabbEnlargeFactor=rb, label="bo1s")
         self.ig2, self.ip2, self.law = ig2, ip2, law
-        self.newton = w.NewtonIntegrator(damping=p.damping, label="newton")
+        self.newton, damper = newton_engines(p)
+        flush = [w.ConcreteForceFlush(law=law, label="forceFlush")] if p.law == "concrete" else []  # per-thread force sums
         O.engines = [
             w.ForceResetter(),
             w.InsertionSortCollider([self.bo1, w.Bo1_Wall_Aabb()], verletDist=0.1 * p.radius),
         ] + ([self.confinement] if getattr(self, "confinement", None) is not None else []) + [
             w.InteractionLoop([ig2, w.Ig2_Wall_Sphere_ScGeom()], [ip2, w.Ip2_FrictMat_FrictMat_FrictPhys()],
                               [law, w.Law2_ScGeom_FrictPhys_CundallStrack()]),
-        ] + ([w.ConcreteForceFlush(law=law, label="forceFlush")] if p.law == "concrete" else []) + [  # per-thread force sums
+        ] + flush + damper + [
             self.newton,
             w.PyRunner(iterPeriod=p.sample_every, command="import yade_concrete.scene as _s; _s.tick()", label="sampler"),
         ]
@@ -557,6 +570,28 @@ def run(t, max_steps=None):
     if not t.finished:
         t.finish(f"max_steps {max_steps} reached" if max_steps else "stopped from outside")
     return t.result
+
+
+def damping_probe(t, every=600):
+    """Run a built LabTest to its end, and every `every` steps measure how its damping relates to the velocity field
+    (measure.damping_bias over the specimen's spheres): a list of rows {"step", "strain", "stress_MPa", ...}."""
+    import numpy as np
+    from yade import O
+
+    from . import measure
+
+    rows = []
+    while not t.finished:
+        O.run(every, True)
+        bs = [O.bodies[int(i)] for i in t.ids]
+        pos = np.array([b.state.pos for b in bs])
+        vel = np.array([b.state.vel for b in bs])
+        force = np.array([O.forces.f(b.id) for b in bs])
+        mass = np.array([b.state.mass for b in bs])
+        sampled = bool(t.series["step"])  # the last sample's strain and stress
+        rows.append(dict(step=O.iter, strain=t.series["strain"][-1] if sampled else 0.0, stress_MPa=t.series["stress"][-1] / 1e6 if sampled else 0.0,
+                         **measure.damping_bias(pos, vel, force, mass, axis=t.axis)))
+    return rows
 
 
 # ---- checkpoints ------------------------------------------------------------------------------------------------

@@ -56,17 +56,30 @@ QS_SLOWEST_DEFAULT = 0.25  # every size has it: a size is in the table once it i
 QS_SLOWEST = {10000: 0.125, 20000: 0.125}
 
 
-def qs_rates(n):
+# the study again with the damping of the velocity fluctuation (Params.damping_frame "affine", ConcreteAffineDamping;
+# session 16): its base point, its rates (up to 4/s: 2/s was within the tolerance at 1,000-2,000 spheres, so the
+# grid would have capped their quasi-static rate; it still caps them at 4/s) and its slowest rate, 0.25/s everywhere
+# (at 10,000 spheres 0.5/s is +1.0 % against it, at the edge of qs_unsettled's half tolerance: 0.125/s not run there)
+QS_RATES_FRAME = {"absolute": QS_RATES, "affine": [0.25, 0.5, 1.0, 2.0, 4.0]}
+QS_SLOWEST_FRAME = {"absolute": QS_SLOWEST, "affine": {}}
+
+
+def qs_base(frame="absolute"):
+    """The fields every run of the study shares: BASE, with damping_frame where it is not the default."""
+    return dict(BASE) if frame == "absolute" else dict(BASE, damping_frame=frame)
+
+
+def qs_rates(n, frame="absolute"):
     """The rates of the study at size n, slowest first."""
-    return [r for r in QS_RATES if r >= QS_SLOWEST.get(n, QS_SLOWEST_DEFAULT)]
+    return [r for r in QS_RATES_FRAME[frame] if r >= QS_SLOWEST_FRAME[frame].get(n, QS_SLOWEST_DEFAULT)]
 
 
-def qs_points(seeds=(1, 2), sizes=QS_N, test="compression"):
+def qs_points(seeds=(1, 2), sizes=QS_N, test="compression", frame="absolute"):
     """(test, fields, seed) of the quasi-static-rate study, cheapest first (the largest size at its slowest rate last)."""
-    return sorted(((test, dict(BASE, n=n, strain_rate=r), s) for n in sizes for r in qs_rates(n) for s in seeds), key=cost_estimate)
+    return sorted(((test, dict(qs_base(frame), n=n, strain_rate=r), s) for n in sizes for r in qs_rates(n, frame) for s in seeds), key=cost_estimate)
 
 
-def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression"):
+def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression", frame="absolute"):
     """{n: {"seeds", "rates": {rate: {<strength>, "diff_pct", "steps", "wall_s"}}, "rate"}} from the study's runs of
     `test`; its strength is KEYS[test][0] (fc_MPa, ft_MPa). Means are over the seeds run at every rate of that size
     (paired: the same packings), diff_pct against the slowest rate kept (qs_rates(n)[0] once it is run); "rate" is
@@ -76,8 +89,8 @@ def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression"):
     k_s = KEYS[test][0]
     out = {}
     for n in sizes:
-        rs = [r for r in recs if r["test"] == test and r["fields"] == dict(BASE, n=n, strain_rate=r["fields"]["strain_rate"])
-              and r["fields"]["strain_rate"] in qs_rates(n) and r.get(k_s)]
+        rs = [r for r in recs if r["test"] == test and r["fields"] == dict(qs_base(frame), n=n, strain_rate=r["fields"]["strain_rate"])
+              and r["fields"]["strain_rate"] in qs_rates(n, frame) and r.get(k_s)]
         rates = sorted({r["fields"]["strain_rate"] for r in rs})
         if QS_SLOWEST_DEFAULT not in rates:
             continue
@@ -90,7 +103,7 @@ def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression"):
             row[v] = {k: statistics.mean(r[k] for r in sel) for k in (k_s, "steps", "wall_s")}
         for v in rates:
             row[v]["diff_pct"] = 100 * (row[v][k_s] / row[rates[0]][k_s] - 1)
-        ours = qs_rates(n)
+        ours = qs_rates(n, frame)
         q = None  # until the size's slowest rate is run, no answer
         if rates[0] == ours[0]:
             for v in ours:
@@ -321,9 +334,10 @@ def fs_grade_choice(rows, tol_pct, fast_start=P.FAST_START, load=None):
     return out
 
 
-def qs_name(test):
-    """The study's file name in bench/tradeoff/ (without .json / .md): quasi_static (compression), quasi_static_<test>."""
-    return "quasi_static" + ("" if test == "compression" else f"_{test}")
+def qs_name(test, frame="absolute"):
+    """The study's file name in bench/tradeoff/ (without .json / .md): quasi_static (compression), quasi_static_<test>,
+    and _<frame> for a damping frame other than the default."""
+    return "quasi_static" + ("" if test == "compression" else f"_{test}") + ("" if frame == "absolute" else f"_{frame}")
 
 
 def qs_rate_exponent(qs, key="rate"):

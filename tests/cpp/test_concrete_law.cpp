@@ -350,3 +350,16 @@ TEST(Joint, ShearLimitScalesWithBondedShareThenFriction)
 	EXPECT_EQ(out.brokeNow, 2);
 	EXPECT_NEAR(fs.norm(), 0.5 * 2.0, 1e-9);
 }
+
+TEST(Damping, CundallSecondOrderSigns)
+{
+	// eq. (9) F - alpha sgn(v)|F| with alpha 0.4: a force along the velocity loses 40 %, one against it gains 40 %
+	EXPECT_DOUBLE_EQ(dampingIncrement(10.0, 2.0, 0.4, 0.0), -4.0);
+	EXPECT_DOUBLE_EQ(dampingIncrement(-10.0, 2.0, 0.4, 0.0), -4.0);  // -10 against +v: -10 - 4 = -14
+	EXPECT_DOUBLE_EQ(dampingIncrement(-10.0, -2.0, 0.4, 0.0), 4.0); // along -v: -10 + 4 = -6
+	EXPECT_DOUBLE_EQ(dampingIncrement(10.0, 0.0, 0.4, 0.0), 0.0);   // no velocity, first order: undamped
+	EXPECT_DOUBLE_EQ(dampingIncrement(0.0, 3.0, 0.4, 0.5), 0.0);
+	// second order: the velocity half a step on, v + dt f / 2m = -1 + 0.5 * 10 = 4 > 0, so f is along it
+	EXPECT_DOUBLE_EQ(dampingIncrement(10.0, -1.0, 0.4, 0.5), -4.0);
+	EXPECT_DOUBLE_EQ(dampingIncrement(10.0, -1.0, 0.4, 0.05), 4.0); // -1 + 0.5 = -0.5 < 0: against it
+}

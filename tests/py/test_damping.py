@@ -1,0 +1,223 @@
+"""ConcreteAffineDamping (Params.damping_frame "affine"): Cundall's damping, eq. (9), of the velocity fluctuation
+about the best-fit affine field, against hand-computed one-step velocities; and how the scenes wire it.
+
+The bodies sit at the 8 corners of a cube, (+-a, +-a, +-a). Their velocities are an affine field G x plus a
+fluctuation c s_i along z, s_i = sign(x y z) of the corner: s is orthogonal to constants and to every linear function
+on the corners, so the least-squares fit returns G exactly and the fluctuation is c s_i. With a constant force F along
+z on every body, eq. (9) in NewtonIntegrator's second-order form gives the force (1 - alpha) F where F pushes along
+the fluctuation (s_i = +1, c F > 0) and (1 + alpha) F where it pushes against it; x and y carry no force."""
+import math
+
+import pytest
+from yade import O, utils
+from yade.wrapper import ConcreteAffineDamping, ForceResetter, FrictMat, NewtonIntegrator
+
+from yade import Vector3
+
+from yade_concrete import measure, params as P
+
+A, RADIUS, RHO = 0.1, 0.01, 2340.0
+ALPHA, F, TORQUE, DT = 0.4, 2.0, 3e-4, 1e-6
+K, OMEGA0 = 0.5, 0.8  # the field: compression -K along z, a rigid rotation OMEGA0 about z
+C, W = 0.2, 0.3  # the fluctuations: velocity C s_i along z, spin W s_i about z
+
+
+def corners():
+    return [(sx * A, sy * A, sz * A) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+
+
+def sgn(x):
+    return (x > 0) - (x < 0)
+
+
+def field(x):
+    """G x with G = [[0, -OMEGA0, 0], [OMEGA0, 0, 0], [0, 0, -K]]: spin OMEGA0 about z, compression along z."""
+    return (-OMEGA0 * x[1], OMEGA0 * x[0], -K * x[2])
+
+
+def cube_scene(affine, energy=False):
+    ids = []
+    mat = O.materials.append(FrictMat(density=RHO))
+    for x in corners():
+        s = sgn(x[0] * x[1] * x[2])
+        b = O.bodies.append(utils.sphere(x, RADIUS, material=mat))
+        v = field(x)
+        O.bodies[b].state.vel = (v[0], v[1], v[2] + C * s)
+        O.bodies[b].state.angVel = (0, 0, OMEGA0 + W * s)
+        O.forces.setPermF(b, (0, 0, F))
+        O.forces.setPermT(b, (0, 0, TORQUE))
+        ids.append((b, s, x))
+    O.engines = [ForceResetter()] + ([ConcreteAffineDamping(damping=ALPHA, label="affineDamping")] if affine else []) + [
+        NewtonIntegrator(damping=0.0 if affine else ALPHA)]
+    O.dt = DT
+    O.trackEnergy = energy
+    return ids
+
+
+def test_the_fluctuation_sets_the_sign_by_hand():
+    ids = cube_scene(affine=True)
+    m = 4 / 3 * math.pi * RADIUS**3 * RHO
+    inertia = 0.4 * m * RADIUS**2
+    assert O.dt * F / m < 0.01 * C and O.dt * TORQUE / inertia < 0.01 * W  # the half-step term does not flip a sign
+    v0 = {b: tuple(O.bodies[b].state.vel) for b, s, x in ids}
+    w0 = {b: tuple(O.bodies[b].state.angVel) for b, s, x in ids}
+    O.step()
+    d = O.engines[1]
+    assert d.velGrad[2, 2] == pytest.approx(-K, rel=1e-9) and d.velGrad[1, 0] == pytest.approx(OMEGA0, rel=1e-9)
+    assert d.velGrad[0, 1] == pytest.approx(-OMEGA0, rel=1e-9) and abs(d.velGrad[0, 0]) < 1e-9
+    assert d.meanVel.norm() < 1e-12
+    for b, s, x in ids:
+        st = O.bodies[b].state
+        # F along +z: the fluctuation C s along +z for s = +1 -> (1 - alpha) F; against it for s = -1 -> (1 + alpha) F
+        assert st.vel[2] - v0[b][2] == pytest.approx((1 - ALPHA * s) * F / m * DT, rel=1e-9)
+        assert st.vel[0] == pytest.approx(v0[b][0], abs=1e-15) and st.vel[1] == pytest.approx(v0[b][1], abs=1e-15)
+        # the spin W s about the field's OMEGA0 sets the torque's sign, not OMEGA0 itself (which is > W: all positive)
+        assert st.angVel[2] - w0[b][2] == pytest.approx((1 - ALPHA * s) * TORQUE / inertia * DT, rel=1e-9)
+
+
+def test_absolute_damping_follows_the_steady_motion_instead():
+    """The same bodies under NewtonIntegrator's own damping: the sign is that of the whole velocity, -K z + C s, which
+    the field sets (K A = 0.05 < C = 0.2 here, so the fluctuation still wins along z) -- and of the whole spin,
+    OMEGA0 + W s > 0 for every body: every torque is cut by alpha, whatever the body's own spin does."""
+    ids = cube_scene(affine=False)
+    m = 4 / 3 * math.pi * RADIUS**3 * RHO
+    inertia = 0.4 * m * RADIUS**2
+    w0 = {b: O.bodies[b].state.angVel[2] for b, s, x in ids}
+    O.step()
+    for b, s, x in ids:
+        assert O.bodies[b].state.angVel[2] - w0[b] == pytest.approx((1 - ALPHA) * TORQUE / inertia * DT, rel=1e-9)
+
+
+def test_dissipated_energy_by_hand():
+    """O.energy['nonviscDamp'] of one step: sum over bodies and components of alpha |f| |v_fluct| dt (NewtonIntegrator's
+    formula with the fluctuation): 8 (|F| C + |T| W) alpha dt."""
+    cube_scene(affine=True, energy=True)
+    O.step()
+    assert O.energy["nonviscDamp"] == pytest.approx(8 * (F * C + TORQUE * W) * ALPHA * DT, rel=1e-9)
+
+
+def stopped_with(capfd, message):
+    """Run 3 steps: the engine must stop the run at its first step with `message`. O.wait() raises it, unless the run
+    had already stopped when wait() began (YADE 2023.02a's pyOmega::wait then returns at once): the log has it anyway."""
+    raised = ""
+    try:
+        O.run(3, True)
+    except RuntimeError as e:
+        raised = str(e)
+    assert O.iter == 0  # nothing moved
+    assert message in raised or message in capfd.readouterr().err
+
+
+def test_both_dampings_at_once_stop_the_run_with_a_message(capfd):
+    cube_scene(affine=True)
+    O.engines[-1].damping = 0.4
+    stopped_with(capfd, "NewtonIntegrator.damping is 0.4, so every body would be damped twice")
+
+
+def test_a_bad_alpha_is_named(capfd):
+    cube_scene(affine=True)
+    O.engines[1].damping = 1.5
+    stopped_with(capfd, "ConcreteAffineDamping.damping = 1.5 is invalid: it must be in [0, 1)")
+
+
+def test_params_name_a_bad_frame():
+    with pytest.raises(P.ParamError, match=r"damping_frame \(--damping-frame\) must be one of absolute, affine, got 'lab'"):
+        P.resolve(test="compression", damping_frame="lab")
+
+
+def test_the_scene_damps_the_fluctuation_in_place_of_newton():
+    from yade_concrete import scene
+
+    t = scene.build(test="compression", n=300, seed=1, calibration=P.PROVISIONAL_NAME, damping_frame="affine", verbose=False)
+    names = [type(e).__name__ for e in O.engines]
+    k = names.index("NewtonIntegrator")
+    assert names[k - 1] == "ConcreteAffineDamping" and names[k - 2] == "ConcreteForceFlush"
+    assert O.engines[k].damping == 0 and O.engines[k - 1].damping == t.p.damping == 0.4
+    O.run(200, True)
+    # the platens close along z: the fit finds the compression (negative G_zz) and a lateral expansion
+    G = O.engines[k - 1].velGrad
+    assert G[2, 2] < 0 and G[0, 0] > 0 and G[1, 1] > 0
+    # one more step with NewtonIntegrator off, so that the engine fits the velocities still in place: numpy's
+    # least squares (measure.affine_fit, pinv) on the same spheres gives the same field
+    O.engines[k].dead = True
+    O.step()
+    bs = [O.bodies[int(i)] for i in t.ids]
+    v0, Gnp, xc = measure.affine_fit([b.state.pos for b in bs], [b.state.vel for b in bs], [b.state.mass for b in bs])
+    G = O.engines[k - 1].velGrad
+    scale = abs(Gnp[2][2])
+    assert max(abs(G[i, j] - Gnp[i][j]) for i in range(3) for j in range(3)) < 1e-9 * scale
+    assert (O.engines[k - 1].meanVel - Vector3(*v0)).norm() < 1e-9 * scale * t.D
+
+
+def test_mpi_and_periodic_refuse_it():
+    from yade_concrete import mpi, periodic
+
+    p = P.resolve(test="compression", damping_frame="affine", calibration=P.PROVISIONAL_NAME)
+    with pytest.raises(P.ParamError, match="each worker would fit the velocity field of its own subdomain"):
+        mpi.refuse(p)
+    with pytest.raises(P.ParamError, match="NewtonIntegrator already damps the fluctuation about the cell's velocity gradient"):
+        periodic.PeriodicTest(p, "compression")
+
+
+def test_the_affine_study_keeps_its_own_runs_and_files():
+    """scripts/tradeoff.py --quasi-static --damping-frame affine: its runs carry damping_frame, its table reads only
+    them (an absolute run of the same point is another run), 0.25/s is its slowest rate at every size, and it is
+    written to quasi_static[_<test>]_affine. By hand: n 20000 at 30.0 / 30.3 / 30.9 / 31.5 MPa (0.25-2/s): +1.0 % at
+    0.5/s, +3.0 % at 1/s, so q = 0.5/s."""
+    from yade_concrete import tradeoff as T
+
+    assert T.qs_name("compression", "affine") == "quasi_static_affine" and T.qs_name("brazilian", "affine") == "quasi_static_brazilian_affine"
+    assert T.qs_name("compression") == "quasi_static"
+    assert T.qs_rates(20000, "affine") == [0.25, 0.5, 1.0, 2.0, 4.0]
+    pts = T.qs_points((1,), (20000,), frame="affine")
+    assert [p[1]["strain_rate"] for p in pts] == [4.0, 2.0, 1.0, 0.5, 0.25] and all(p[1]["damping_frame"] == "affine" for p in pts)
+
+    def rec(rate, fc, frame):
+        return {"test": "compression", "fields": dict(T.qs_base(frame), n=20000, strain_rate=rate), "seed": 1, "fc_MPa": fc,
+                "steps": 1000 / rate, "wall_s": 1.0 / rate}
+
+    recs = [rec(r, fc, "affine") for r, fc in zip((0.25, 0.5, 1.0, 2.0), (30.0, 30.3, 30.9, 31.5))]
+    recs += [rec(r, 99.0, "absolute") for r in (0.125, 0.25, 0.5, 1.0, 2.0)]
+    qs = T.quasi_static(recs, frame="affine")
+    assert qs[20000]["rate"] == 0.5 and qs[20000]["rates"][1.0]["diff_pct"] == pytest.approx(3.0)
+    assert T.quasi_static(recs)[20000]["rates"][0.25]["fc_MPa"] == 99.0  # the absolute study reads its own
+
+
+def test_damping_bias_by_hand():
+    """measure.damping_bias on the cube's corners with a strong field: compression K = 5/s along z (K A = 0.5 m/s
+    > C), spin OMEGA0; fluctuation C s along z; force F along z. By hand: every corner's field speed is
+    A sqrt(2 OMEGA0^2 + K^2), its fluctuation C; v_z has the field's sign at every corner (share 1); and the damping
+    sign along z, sgn(F v_z) = -sgn(z), differs from sgn(F C s) = s at 4 of the 8 corners: 4 of the 24 components
+    (x and y carry no force: 0 on both sides)."""
+    import numpy as np
+
+    k = 5.0
+    pos = np.array(corners())
+    s = np.sign(pos.prod(axis=1))
+    field = np.column_stack([-OMEGA0 * pos[:, 1], OMEGA0 * pos[:, 0], -k * pos[:, 2]])
+    vel = field + np.column_stack([0 * s, 0 * s, C * s])
+    force = np.tile([0.0, 0.0, F], (8, 1))
+    b = measure.damping_bias(pos, vel, force, np.full(8, 2.0))
+    assert b["field_rms"] == pytest.approx(A * math.sqrt(2 * OMEGA0**2 + k**2), rel=1e-12)
+    assert b["fluct_rms"] == pytest.approx(C, rel=1e-12)
+    assert b["field_sign_share"] == 1.0
+    assert b["damping_sign_differs"] == pytest.approx(4 / 24)
+    with pytest.raises(ValueError, match=r"affine_fit: pos and vel must be \(n, 3\) and mass \(n,\)"):
+        measure.affine_fit(pos, vel[:, :2], np.ones(8))
+
+
+def test_a_larger_specimen_with_the_affine_damping_gets_its_own_exponent():
+    """The balanced preset's 1/s at n 2000, scaled to n 10000 by the affine study's n^-0.583: 5^-0.583 = 0.3913 /s
+    (NewtonIntegrator's damping: n^-0.598, 0.382 /s); the exponent is the kept study's (quasi_static_affine.json)."""
+    import json
+    import os
+
+    from yade_concrete import tradeoff as T
+
+    p = P.resolve(test="compression", n=10000, damping_frame="affine")
+    assert p.strain_rate == 0.391 and "^-0.583 (affine damping)" in p.strain_rate_source
+    assert P.resolve(test="compression", n=10000).strain_rate == 0.382
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "bench", "tradeoff", T.qs_name("compression", "affine") + ".json")
+    with open(path) as f:
+        qs = {int(n): v for n, v in json.load(f).items()}
+    assert P.QS_RATE_EXPONENT_FRAME["affine"]["compression"] == pytest.approx(T.qs_rate_exponent(qs, "fit_rate"), abs=5e-4)

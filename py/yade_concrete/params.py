@@ -120,8 +120,10 @@ DEFAULT_PRESET = "balanced"
 # preset's rate: slower than it needs, never faster than measured. Beyond n 20000 the exponent is extrapolated.
 QS_RATE_EXPONENT = {"compression": -0.598, "brazilian": -0.481}
 # the same with the damping of the velocity fluctuation (damping_frame "affine"; `scripts/tradeoff.py --quasi-static
-# --tests <test> --seeds 1,2 --damping-frame affine`, bench/tradeoff/quasi_static*_affine.md, session 16)
-QS_RATE_EXPONENT_FRAME = {"absolute": QS_RATE_EXPONENT, "affine": {"compression": -0.583, "brazilian": None}}
+# --tests <test> --seeds 1,2 --damping-frame affine`, bench/tradeoff/quasi_static*_affine.md, session 16; splitting over
+# n 1000-10000 only). Its quasi-static rates are higher at every size, but splitting's fall more steeply, so there the
+# scaled rate comes out slower than with NewtonIntegrator's damping (n 10000: 0.357 against 0.461 /s), at a smaller error.
+QS_RATE_EXPONENT_FRAME = {"absolute": QS_RATE_EXPONENT, "affine": {"compression": -0.583, "brazilian": -0.640}}
 RATE_BASIS_PRESET = "balanced"  # the rate a preset without one (lab) scales
 
 

@@ -217,7 +217,11 @@ def test_a_larger_specimen_with_the_affine_damping_gets_its_own_exponent():
     p = P.resolve(test="compression", n=10000, damping_frame="affine")
     assert p.strain_rate == 0.391 and "^-0.583 (affine damping)" in p.strain_rate_source
     assert P.resolve(test="compression", n=10000).strain_rate == 0.382
-    path = os.path.join(os.path.dirname(__file__), "..", "..", "bench", "tradeoff", T.qs_name("compression", "affine") + ".json")
-    with open(path) as f:
-        qs = {int(n): v for n, v in json.load(f).items()}
-    assert P.QS_RATE_EXPONENT_FRAME["affine"]["compression"] == pytest.approx(T.qs_rate_exponent(qs, "fit_rate"), abs=5e-4)
+    # splitting: the affine study's n^-0.640 (over 1,000-10,000 spheres), steeper than NewtonIntegrator's n^-0.481:
+    # 5^-0.640 = 0.3569 /s against 0.461 /s
+    assert P.resolve(test="brazilian", n=10000, damping_frame="affine").strain_rate == 0.357
+    for test in P.TESTS:
+        path = os.path.join(os.path.dirname(__file__), "..", "..", "bench", "tradeoff", T.qs_name(test, "affine") + ".json")
+        with open(path) as f:
+            qs = {int(n): v for n, v in json.load(f).items()}
+        assert P.QS_RATE_EXPONENT_FRAME["affine"][test] == pytest.approx(T.qs_rate_exponent(qs, "fit_rate"), abs=5e-4)

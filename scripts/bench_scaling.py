@@ -37,6 +37,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, "py"))
 from yade_concrete.tradeoff import scaling_rate as rate  # noqa: E402  (rate0 at n 2000, scaled as n^(-1/3))
 from yade_concrete.output import run_summary, write_atomic  # noqa: E402
+from yade_concrete.params import DAMPING_FRAMES  # noqa: E402
 
 
 def rates_path(frame="absolute"):
@@ -110,7 +111,7 @@ def main():
     ap.add_argument("--rate0", type=float, default=1.0, help="--rates transit: the strain rate at n 2000 (default 1/s, the balanced preset)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--fast-start", type=float, default=1.0, help="the platens this many times faster until damage begins (default 1: a constant rate)")
-    ap.add_argument("--damping-frame", choices=("absolute", "affine"), default="absolute",
+    ap.add_argument("--damping-frame", choices=DAMPING_FRAMES, default="absolute",
                     help="the velocity the damping acts on (Params.damping_frame); measured / fitted rates from that frame's study")
     ap.add_argument("--out", default=os.path.join(REPO, "bench", "scaling.json"))
     a = ap.parse_args()

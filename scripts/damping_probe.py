@@ -12,12 +12,14 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "py"))
+from yade_concrete.params import DAMPING_FRAMES  # noqa: E402
+
 ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 ap.add_argument("--test", default="compression", choices=("compression", "brazilian"))
 ap.add_argument("--n", type=int, default=4000)
 ap.add_argument("--strain-rate", type=float, default=1.0)
 ap.add_argument("--every", type=int, default=600)
-ap.add_argument("--damping-frame", default="absolute", choices=("absolute", "affine"))
+ap.add_argument("--damping-frame", default="absolute", choices=DAMPING_FRAMES)
 ap.add_argument("--seed", type=int, default=1)
 a = ap.parse_args(sys.argv[1:])
 if "yade" not in sys.modules:

@@ -18,13 +18,15 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "py"))
+from yade_concrete.params import DAMPING_FRAMES  # noqa: E402
+
 ap = argparse.ArgumentParser()
 ap.add_argument("--direct", action="store_true")
 ap.add_argument("--timing", action="store_true")
 ap.add_argument("--n", type=int, default=2000)
 ap.add_argument("--strain-rate", type=float, default=None)
 ap.add_argument("--steps", type=int, default=None)
-ap.add_argument("--damping-frame", default="absolute", choices=("absolute", "affine"), help="Params.damping_frame (affine: ConcreteAffineDamping's share shows)")
+ap.add_argument("--damping-frame", default="absolute", choices=DAMPING_FRAMES, help="Params.damping_frame (affine: ConcreteAffineDamping's share shows)")
 a = ap.parse_args(sys.argv[1:])
 if "yade" not in sys.modules:
     from yade_concrete import boot; boot.boot()

@@ -37,6 +37,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "py"))
+from yade_concrete.params import DAMPING_FRAMES  # noqa: E402
 
 
 def main():
@@ -49,7 +50,7 @@ def main():
     ap.add_argument("--reverse", action="store_true", help="run the points most expensive first (a second sweep process on the same folder)")
     ap.add_argument("--quasi-static", action="store_true", help="the quasi-static rate of each size (see above)")
     ap.add_argument("--n", help="--quasi-static: the sizes to run (default: all of tradeoff.QS_N)")
-    ap.add_argument("--damping-frame", default="absolute", choices=("absolute", "affine"),
+    ap.add_argument("--damping-frame", default="absolute", choices=DAMPING_FRAMES,
                     help="--quasi-static: the velocity the damping acts on (Params.damping_frame); affine writes quasi_static[_<test>]_affine")
     ap.add_argument("--fast-start", action="store_true", help="the fast start's effect and saving (see above)")
     ap.add_argument("--points", help="--fast-start: the points to run (labels of tradeoff.fs_points; default all)")

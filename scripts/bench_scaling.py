@@ -1,7 +1,7 @@
 """Wall time of the C25 compression scene against particle count, at the quasi-static rate of each size (issue 7).
 
 /usr/bin/python3 scripts/bench_scaling.py [--n 1000,2000,4000,10000] [--threads 1,2] [--repeats 2] [--rates transit|measured|fitted]
-    [--fast-start F] [--damping-frame affine] [--out bench/scaling.json]
+    [--fast-start F] [--damping-frame affine] [--damping A] [--out bench/scaling.json]
 
 Each run is the user's command, `build/yade-concrete -jJ -n -x scripts/compression.py --calibration provisional
 --n N --strain-rate r(N) --fast-start F --no-plots`, in a fresh process (F 1, the default: a constant rate; F > 1: the
@@ -17,7 +17,8 @@ that a slow spell of the shared host hits all of them. The rate r(N):
   tradeoff.qs_fit_rate: where the fitted fc' is 2 % above its value at the slowest rate), to 3 significant digits.
 `--damping-frame affine` runs the scenes with the damping of the velocity fluctuation (Params.damping_frame,
 ConcreteAffineDamping) and takes `measured` / `fitted` rates from that study's quasi_static_affine.json
-(`scripts/tradeoff.py --quasi-static --damping-frame affine`).
+(`scripts/tradeoff.py --quasi-static --damping-frame affine`); `--damping A` runs them at the damping alpha A and
+takes the rates from that alpha's study (quasi_static[_affine]_dampingA.json, `--quasi-static --damping A`).
 The run's own `wall_s` (summary.json: the loading, without building the packing) is taken, its median over the
 repeats, and the exponent is the least-squares slope of log(wall) on log(particles); the same for steps and for
 the time per step. The JSON is written after every run ("complete": false until the last one), so a stopped
@@ -40,10 +41,10 @@ from yade_concrete.output import run_summary, write_atomic  # noqa: E402
 from yade_concrete.params import DAMPING_FRAMES  # noqa: E402
 
 
-def rates_path(frame="absolute"):
-    from yade_concrete.tradeoff import qs_name
+def rates_path(frame="absolute", damping=None):
+    from yade_concrete.tradeoff import BASE, qs_name
 
-    return os.path.join(REPO, "bench", "tradeoff", qs_name("compression", frame) + ".json")
+    return os.path.join(REPO, "bench", "tradeoff", qs_name("compression", frame, BASE["damping"] if damping is None else damping) + ".json")
 
 
 def measured_rates(path=rates_path(), key="rate"):
@@ -56,16 +57,16 @@ def measured_rates(path=rates_path(), key="rate"):
         return {int(n): v[key] if key == "rate" else float(f"{v[key]:.3g}") for n, v in json.load(f).items() if v.get(key)}
 
 
-def run(n, threads, strain_rate, seed, fast_start=1.0, frame="absolute"):
+def run(n, threads, strain_rate, seed, fast_start=1.0, frame="absolute", damping=None):
     with tempfile.TemporaryDirectory(prefix="bench-scaling-") as d:
         out = os.path.join(d, "run")
         cmd = [os.path.join(REPO, "build", "yade-concrete"), f"-j{threads}", "-n", "-x", os.path.join(REPO, "scripts", "compression.py"),
                "--calibration", "provisional", "--n", str(n), "--seed", str(seed), "--strain-rate", str(strain_rate),
                "--fast-start", str(fast_start), "--damping-frame", frame, "--no-plots",
-               "--out", out]
+               "--out", out] + ([] if damping is None else ["--damping", str(damping)])
         s = run_summary(cmd, out, REPO)
     return {k: s[k] for k in ("n_particles", "steps", "wall_s", "fc_MPa")} | dict(n=n, threads=threads, strain_rate=strain_rate, fast_start=fast_start,
-                                                                           fast_start_until=s.get("fast_start_until"), damping_frame=frame)
+                                                                           fast_start_until=s.get("fast_start_until"), damping_frame=frame, damping=damping)
 
 
 def slope(xs, ys):
@@ -113,11 +114,13 @@ def main():
     ap.add_argument("--fast-start", type=float, default=1.0, help="the platens this many times faster until damage begins (default 1: a constant rate)")
     ap.add_argument("--damping-frame", choices=DAMPING_FRAMES, default="absolute",
                     help="the velocity the damping acts on (Params.damping_frame); measured / fitted rates from that frame's study")
+    ap.add_argument("--damping", type=float, help="the damping alpha (default the scenes', 0.4); measured / fitted rates from that alpha's study "
+                    "(scripts/tradeoff.py --quasi-static --damping A)")
     ap.add_argument("--out", default=os.path.join(REPO, "bench", "scaling.json"))
     a = ap.parse_args()
     ns, js = [int(x) for x in a.n.split(",")], [int(x) for x in a.threads.split(",")]
     if a.rates in ("measured", "fitted"):
-        path = rates_path(a.damping_frame)
+        path = rates_path(a.damping_frame, a.damping)
         q = measured_rates(path, key="rate" if a.rates == "measured" else "fit_rate")
         missing = [n for n in ns if n not in q]
         if missing:
@@ -129,7 +132,7 @@ def main():
     for rep in range(a.repeats):
         for n in (ns if rep % 2 == 0 else ns[::-1]):
             for j in (js if (rep + ns.index(n)) % 2 == 0 else js[::-1]):
-                r = run(n, j, rates[n], a.seed, a.fast_start, a.damping_frame)
+                r = run(n, j, rates[n], a.seed, a.fast_start, a.damping_frame, a.damping)
                 runs.append(r)
                 print(f"repeat {rep + 1}: n {n} -j{j}: {r['n_particles']} spheres, {r['steps']} steps, {r['wall_s']:.1f} s", flush=True)
                 # written after every run: a stopped benchmark keeps the runs it made ("complete": false)

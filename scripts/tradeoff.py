@@ -3,7 +3,7 @@ strain rate and damping around a base point; errors against the most accurate po
 (markdown + JSON) and a Pareto plot (error against wall time).
 
     /usr/bin/python3 scripts/tradeoff.py [--tests compression,brazilian] [--seeds 1,2,3] [--out bench/tradeoff]
-    /usr/bin/python3 scripts/tradeoff.py --quasi-static [--tests compression] [--seeds 1,2] [--n 1000,2000,4000,10000,20000] [--damping-frame affine]
+    /usr/bin/python3 scripts/tradeoff.py --quasi-static [--tests compression] [--seeds 1,2] [--n 1000,2000,4000,10000,20000] [--damping-frame affine] [--damping 0.2]
 
     /usr/bin/python3 scripts/tradeoff.py --fast-start [--tests compression,brazilian] [--seeds 1,2,3] [--points fast,balanced,accurate,n4000,n10000,n20000]
 
@@ -20,6 +20,14 @@ fast start, each paired with its constant-rate run kept in calibration/runs/ (tr
 fast_start_grades.json and .md. --variants: the fast starts run, as factor:load (load: Params.fast_start_load, the
 fraction of the lab strength that ends it; default the presets' factor at the default load).
 
+    /usr/bin/python3 scripts/tradeoff.py --presets --damping-frame affine [--tests compression,brazilian] [--seeds 1,2,3]
+
+--presets: the speed presets' rate with another damping frame (Params.damping_frame): the balanced preset's point at
+1, 2 and 4 /s (tradeoff.PF_RATES), at a constant rate and with the presets' fast start, against the sweep's reference;
+the rule that picked the presets picks the rate of balanced and fast, a rate that stays within the preset's tolerance
+where it is scaled to larger specimens (read off that frame's quasi-static study, which must be run first)
+(tradeoff.preset_frame_study; params.PRESET_FRAME holds them); writes presets_<frame>.json and .md.
+
 --quasi-static: instead, the quasi-static rate of each size of the size-scaling series, measured: the C25 test
 (compression unless --tests says otherwise) at 0.25, 0.5, 1 and 2 /s for n 1000-20000, and 0.125/s where the peak
 still moved between 0.25 and 0.5/s (tradeoff.qs_rates, QS_N; --n runs some of the sizes), each rate on the same seeds; writes quasi_static.json (compression; read by
@@ -28,6 +36,8 @@ kept there, a fit of each size's strength against the rate (f0 + a rate^p) and t
 exponents of both rates against n (params.QS_RATE_EXPONENT holds the fit's). --damping-frame affine: the same study
 with the damping of the velocity fluctuation (Params.damping_frame, ConcreteAffineDamping; 0.25/s the slowest rate at
 every size, tradeoff.QS_SLOWEST_FRAME; up to 4/s, QS_RATES_FRAME), written to quasi_static[_<test>]_affine.json and .md.
+--damping A: the same study with the damping alpha A (tradeoff.BASE's: 0.4), written to
+quasi_static[_<test>][_<frame>]_dampingA.json and .md (session 17: how much of the rate effect is the damping's).
 
 Every run is kept as one JSON in the results folder: a stopped sweep resumes where it was.
 """
@@ -51,14 +61,22 @@ def main():
     ap.add_argument("--quasi-static", action="store_true", help="the quasi-static rate of each size (see above)")
     ap.add_argument("--n", help="--quasi-static: the sizes to run (default: all of tradeoff.QS_N)")
     ap.add_argument("--damping-frame", default="absolute", choices=DAMPING_FRAMES,
-                    help="--quasi-static: the velocity the damping acts on (Params.damping_frame); affine writes quasi_static[_<test>]_affine")
+                    help="--quasi-static, --presets: the velocity the damping acts on (Params.damping_frame); affine writes quasi_static[_<test>]_affine")
+    ap.add_argument("--damping", type=float, help="--quasi-static: the damping alpha of every run (default tradeoff.BASE's, 0.4; see above)")
     ap.add_argument("--fast-start", action="store_true", help="the fast start's effect and saving (see above)")
+    ap.add_argument("--presets", action="store_true", help="the presets' rate under --damping-frame (see above)")
     ap.add_argument("--points", help="--fast-start: the points to run (labels of tradeoff.fs_points; default all)")
     ap.add_argument("--grades", help="--fast-start: instead, these calibrated grades (see above)")
     ap.add_argument("--variants", help="--fast-start --grades: factor:load pairs (see above)")
     a = ap.parse_args()
-    if a.damping_frame != "absolute" and not a.quasi_static:
-        sys.exit("tradeoff.py: error: --damping-frame goes with --quasi-static")
+    if a.damping_frame != "absolute" and not (a.quasi_static or a.presets):
+        sys.exit("tradeoff.py: error: --damping-frame goes with --quasi-static or --presets")
+    if a.presets and a.damping_frame == "absolute":
+        sys.exit("tradeoff.py: error: --presets needs --damping-frame (the presets themselves are NewtonIntegrator's: see the sweep)")
+    if a.damping is not None and not a.quasi_static:
+        sys.exit("tradeoff.py: error: --damping goes with --quasi-static")
+    if a.damping is not None and not 0 <= a.damping < 1:
+        sys.exit(f"tradeoff.py: error: --damping must be in [0, 1), got {a.damping:g}")
     if a.grades and not a.fast_start:
         sys.exit("tradeoff.py: error: --grades goes with --fast-start")
     from yade_concrete import boot
@@ -71,6 +89,8 @@ def main():
 
     if a.quasi_static:
         return quasi_static(a, tradeoff, output)
+    if a.presets:
+        return presets(a, tradeoff, output)
     if a.fast_start and a.grades:
         return fast_start_grades(a, tradeoff, output)
     if a.fast_start:
@@ -160,18 +180,19 @@ def quasi_static(a, tradeoff, output):
     for test in tests:
         k_s = tradeoff.KEYS[test][0]
         frame = a.damping_frame
-        recs = collect(a, tradeoff.qs_points(seeds, sizes, test, frame), tradeoff, lambda test, fields, seed, r: f"{test} n {fields['n']} rate {fields['strain_rate']} "
+        damping = tradeoff.BASE["damping"] if a.damping is None else a.damping
+        recs = collect(a, tradeoff.qs_points(seeds, sizes, test, frame, damping), tradeoff, lambda test, fields, seed, r: f"{test} n {fields['n']} rate {fields['strain_rate']} "
                        f"seed {seed}: {k_s} {r[k_s]:.3f} {r['steps']} steps {r['wall_s']:.1f} s")
         # the table: every size whose runs are kept, not only those run now
-        recs += collect(argparse.Namespace(**dict(vars(a), table_only=True)), [p for p in tradeoff.qs_points(seeds, test=test, frame=frame) if p[1]["n"] not in sizes],
+        recs += collect(argparse.Namespace(**dict(vars(a), table_only=True)), [p for p in tradeoff.qs_points(seeds, test=test, frame=frame, damping=damping) if p[1]["n"] not in sizes],
                         tradeoff, None)
-        qs = tradeoff.quasi_static(recs, test=test, frame=frame)
-        name = tradeoff.qs_name(test, frame)
+        qs = tradeoff.quasi_static(recs, test=test, frame=frame, damping=damping)
+        name = tradeoff.qs_name(test, frame, damping)
         output.write_json(os.path.join(a.out, name + ".json"), {str(n): v for n, v in qs.items()})
         what = {"compression": "fc'", "brazilian": "ft"}[test]
-        flag = "" if frame == "absolute" else f" --damping-frame {frame}"
+        flag = ("" if frame == "absolute" else f" --damping-frame {frame}") + ("" if damping == tradeoff.BASE["damping"] else f" --damping {damping:g}")
         lines = [f"`/usr/bin/python3 scripts/tradeoff.py --quasi-static --tests {test} --seeds {a.seeds}{flag}`: {a.grade} {test} (the provisional set), "
-                 f"damping {tradeoff.BASE['damping']}{'' if frame == 'absolute' else ' of the velocity fluctuation (' + frame + ')'}, dt_safety {tradeoff.BASE['dt_safety']}; {what} is the mean over the seeds, its change against "
+                 f"damping {damping:g}{'' if frame == 'absolute' else ' of the velocity fluctuation (' + frame + ')'}, dt_safety {tradeoff.BASE['dt_safety']}; {what} is the mean over the seeds, its change against "
                  f"the slowest rate in %. The quasi-static rate is the fastest one within {tradeoff.QS_TOL_PCT:g} % (with every slower one); "
                  f"'-': a rate not in that size's study (tradeoff.qs_rates).", "",
                  "| n | seeds | " + " | ".join(f"{v:g}/s: {what} MPa (change %), steps" for v in tradeoff.QS_RATES_FRAME[frame]) + " | quasi-static rate | fit f0 + a rate^p: f0 MPa, p (slowest rate against f0 %) | the fit's quasi-static rate |",
@@ -197,6 +218,56 @@ def quasi_static(a, tradeoff, output):
                              f"rate ~ n^{b:.3f}")
         output.write_atomic(os.path.join(a.out, name + ".md"), "\n".join(lines) + "\n")
         print("\n".join(lines))
+
+
+def presets(a, tradeoff, output):
+    from yade_concrete import params as P
+
+    seeds = tuple(int(s) for s in a.seeds.split(","))
+    tests = (a.tests or "compression,brazilian").split(",")
+    bad = [t for t in tests if t not in tradeoff.KEYS]
+    if bad:
+        sys.exit(f"tradeoff.py: error: --tests {','.join(bad)}: not a test (known: {', '.join(tradeoff.KEYS)})")
+    frame = a.damping_frame
+    out, picks, lines = {}, [], [f"`/usr/bin/python3 scripts/tradeoff.py --presets --damping-frame {frame} --tests {','.join(tests)} --seeds {a.seeds}`: "
+                      f"{a.grade} (the provisional set), the balanced preset's point with the damping of the velocity fluctuation "
+                      f"({frame}) at each rate, at a constant rate and with the presets' fast start ({P.FAST_START:g}, at most "
+                      f"{tradeoff.PF_FAST_RATE:g}/s, until {P.FAST_START_UNTIL:g} of the bonds broken), against the reference (NewtonIntegrator's damping, "
+                      f"{tradeoff.REFERENCE}); means over the seeds. A preset's rate: the cheapest constant-rate point within its "
+                      f"tolerance (E within 5 %), with the seed spread within it too, whose fast start moves the strength and E by "
+                      f"at most {tradeoff.FS_TOL_SHARE:g} of it, and which, scaled to the larger sizes of the quasi-static study "
+                      f"({tradeoff.qs_name('<test>', frame)}.json) as a larger specimen gets it, stays at or below that study's rate at the "
+                      f"preset's tolerance there (tradeoff.pf_scaled_ok).", "",
+             "| test | rate /s, fast start | strength MPa (vs reference %, seed spread %) | E GPa (vs reference %) | steps | fast start: strength change %, E change %, steps saved % | scaled to a larger specimen: rate / the quasi-static study's rate at the preset's tolerance |",
+             "|---|---|---|---|---|---|---|"]
+    for test in tests:
+        k_s = tradeoff.KEYS[test][0]
+        recs = collect(a, tradeoff.pf_runs(test, frame, seeds), tradeoff, lambda test, fields, seed, r: f"{test} {fields} seed {seed}: "
+                       f"{k_s} {r[k_s]:.3f} {r['steps']} steps {r['wall_s']:.1f} s")
+        qs_path = os.path.join(a.out, tradeoff.qs_name(test, frame) + ".json")
+        if not os.path.isfile(qs_path):
+            sys.exit(f"tradeoff.py: error: no {qs_path}: run the quasi-static study first (--quasi-static --tests {test} --seeds 1,2 --damping-frame {frame})")
+        with open(qs_path) as f:
+            qs = {int(n): dict(v, rates={float(r): x for r, x in v["rates"].items()}) for n, v in json.load(f).items()}
+        st = tradeoff.preset_frame_study(recs, test, frame, seeds, qs)
+        out[test] = st
+        for r in st["rows"]:
+            fs = r["fast_start"]
+            e = f"{r['E_GPa']:.2f} ({r['err_E_GPa_pct']:+.1f})" if r.get("E_GPa") is not None else "-"
+            fsc = "-" if fs is None else (f"{fs['diff_pct']:+.2f}, " + ("-" if fs.get("E_diff_pct") is None else f"{fs['E_diff_pct']:+.2f}")
+                                          + f", {fs['steps_saved_pct']:.0f}")
+            sc = "; ".join(f"{name}: " + ", ".join(f"n {n} {x:.3g} / {q:.3g}" for n, (x, q) in v["sizes"].items()) + ("" if v["ok"] else " (too fast)")
+                           for name, v in r["scaled"].items())
+            lines.append(f"| {test} | {r['rate']:g}, {r['fast_start_factor']:g} | {r[k_s]:.2f} ({r[f'err_{k_s}_pct']:+.1f}, {r[f'spread_{k_s}_pct']:.1f}) | {e} | "
+                         f"{r['steps']:.0f} | {fsc} | {sc} |")
+        picks += [f"\n{test}, {name} (within {tol:g} %): " + ("no rate of the study" if st[name] is None else
+                                                                                 f"{st[name]['strain_rate']:g}/s, fast start {st[name]['fast_start']:g}")
+                  for name, tol in tradeoff.PF_TOL_PCT.items()]
+    lines += picks
+    name = f"presets_{frame}"
+    output.write_json(os.path.join(a.out, name + ".json"), out)
+    output.write_atomic(os.path.join(a.out, name + ".md"), "\n".join(lines) + "\n")
+    print("\n".join(lines))
 
 
 def fast_start(a, tradeoff, output):

@@ -79,29 +79,37 @@ def sample_period(sample_every, rate, current):
 # moved ft by +1.9 %; 6.2e-4 left fc' within 0.6 % but E 44 % low: the specimen no longer follows the platens, and the
 # elastic part of the curve is that of a wave.
 MAX_STRAIN_PER_TRANSIT = 3.2e-4
+# the same with the damping of the velocity fluctuation (Params.damping_frame "affine", session 17): at 3.1e-4 (16/s at
+# n 2000) E came out 11.5 % and 7.8 % low in compression, at 1.5e-4 (8/s) within 0.8 % (bench/tradeoff/presets_affine.md
+# and its runs); the kinetic energy of the fast start decays more slowly, most likely because the affine fit leaves the
+# specimen's nearly affine vibration undamped
+MAX_STRAIN_PER_TRANSIT_FRAME = {"absolute": MAX_STRAIN_PER_TRANSIT, "affine": 1.6e-4}
 
 
-def max_fast_start(rate, transit):
-    """The largest fast start (1 decimal, at least 1) whose platens close at most MAX_STRAIN_PER_TRANSIT per transit."""
-    return max(1.0, math.floor(10 * MAX_STRAIN_PER_TRANSIT / (rate * transit)) / 10)
+def max_fast_start(rate, transit, frame="absolute"):
+    """The largest fast start (1 decimal, at least 1) whose platens close at most MAX_STRAIN_PER_TRANSIT_FRAME[frame]
+    per transit."""
+    return max(1.0, math.floor(10 * MAX_STRAIN_PER_TRANSIT_FRAME[frame] / (rate * transit)) / 10)
 
 
 def limit_fast_start(p, transit):
-    """Hold p's fast start (Params) to MAX_STRAIN_PER_TRANSIT for a specimen of this wave transit time: a ParamError
-    naming the largest factor allowed if it was asked for (p.fast_start_source None); a preset's is capped in p, and
-    the note saying so returned. None when within the limit."""
-    if p.fast_start <= 1 or p.strain_rate * p.fast_start * transit <= MAX_STRAIN_PER_TRANSIT:
+    """Hold p's fast start (Params) to MAX_STRAIN_PER_TRANSIT_FRAME of its damping frame for a specimen of this wave
+    transit time: a ParamError naming the largest factor allowed if it was asked for (p.fast_start_source None); a
+    preset's is capped in p, and the note saying so returned. None when within the limit."""
+    limit = MAX_STRAIN_PER_TRANSIT_FRAME[p.damping_frame]
+    if p.fast_start <= 1 or p.strain_rate * p.fast_start * transit <= limit:
         return None
     from . import params as P
 
-    cap = max_fast_start(p.strain_rate, transit)
+    cap = max_fast_start(p.strain_rate, transit, p.damping_frame)
     if p.fast_start_source is None:
         raise P.ParamError(f"fast_start ({P.cli_flag('fast_start')}) {p.fast_start:g} at {p.strain_rate:g}/s closes the platens by "
                            f"{p.strain_rate * p.fast_start * transit:.2e} of strain per wave transit of this specimen "
-                           f"({transit * 1e6:.1f} us); above {MAX_STRAIN_PER_TRANSIT:.1e} the elastic part is a wave and E "
-                           f"is wrong (bench/tradeoff/fast_start.md): use {P.cli_flag('fast_start')} {cap:g} or less here")
+                           f"({transit * 1e6:.1f} us); above {limit:.1e}" + ("" if p.damping_frame == "absolute" else f" with the {p.damping_frame} damping")
+                           + f" the elastic part is a wave and E is wrong (bench/tradeoff/fast_start.md"
+                           + ("" if p.damping_frame == "absolute" else f", presets_{p.damping_frame}.md") + f"): use {P.cli_flag('fast_start')} {cap:g} or less here")
     note = (f"{p.fast_start_source}'s fast start {p.fast_start:g} capped to {cap:g} at {p.strain_rate:g}/s "
-            f"(at most {MAX_STRAIN_PER_TRANSIT:.1e} of strain per wave transit)")
+            f"(at most {limit:.1e} of strain per wave transit)")
     p.fast_start_source += f", capped from {p.fast_start:g}"
     p.fast_start = cap
     return note

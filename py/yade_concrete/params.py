@@ -120,11 +120,26 @@ DEFAULT_PRESET = "balanced"
 # preset's rate: slower than it needs, never faster than measured. Beyond n 20000 the exponent is extrapolated.
 QS_RATE_EXPONENT = {"compression": -0.598, "brazilian": -0.481}
 # the same with the damping of the velocity fluctuation (damping_frame "affine"; `scripts/tradeoff.py --quasi-static
-# --tests <test> --seeds 1,2 --damping-frame affine`, bench/tradeoff/quasi_static*_affine.md, session 16; splitting over
-# n 1000-10000 only). Its quasi-static rates are higher at every size, but splitting's fall more steeply, so there the
-# scaled rate comes out slower than with NewtonIntegrator's damping (n 10000: 0.357 against 0.461 /s), at a smaller error.
-QS_RATE_EXPONENT_FRAME = {"absolute": QS_RATE_EXPONENT, "affine": {"compression": -0.583, "brazilian": -0.640}}
+# --tests <test> --seeds 1,2 --damping-frame affine`, bench/tradeoff/quasi_static*_affine.md, session 16; compression with
+# the 0.125/s reference at n 10000 of session 17, -0.583 without it; splitting over n 1000-10000 only). Its quasi-static
+# rates are higher at every size, but splitting's fall more steeply: its balanced 1/s scaled to n 10000 is 0.357/s
+# (NewtonIntegrator's: 0.461/s), at a smaller error.
+QS_RATE_EXPONENT_FRAME = {"absolute": QS_RATE_EXPONENT, "affine": {"compression": -0.581, "brazilian": -0.640}}
 RATE_BASIS_PRESET = "balanced"  # the rate a preset without one (lab) scales
+
+# The speed presets' rate and fast start with the damping of the velocity fluctuation (damping_frame "affine"), picked by
+# the presets' own rule (`/usr/bin/python3 scripts/tradeoff.py --presets --damping-frame affine`, bench/tradeoff/
+# presets_affine.md, tradeoff.preset_frame_study, session 17): the balanced point (n 2000, dt_safety 0.8, damping 0.4)
+# at 1, 2 and 4 /s, 3 seeds, against the sweep's reference; the cheapest within the preset's tolerance whose fast start
+# moves the strength by at most half of it and which, scaled to 4,000-20,000 spheres (size_scaled_rate), stays below
+# the affine quasi-static study's rate at that tolerance. The fast start closes the platens at 8/s at most
+# (tradeoff.PF_FAST_RATE): at 16/s E came out 11.5 % low with this damping. Compression: balanced 2/s (fc' -1.4 % against
+# the reference, 1.34 / 0.785 / 0.525 /s at 4,000 / 10,000 / 20,000 spheres), fast 4/s; splitting: balanced stays 1/s (2/s
+# scaled to 10,000 spheres is 0.714/s, above that size's 0.702/s), fast 2/s. The accurate preset keeps its 0.25/s.
+PRESET_FRAME = {"affine": {
+    "balanced": {"compression": {"strain_rate": 2.0, "fast_start": 4.0}, "brazilian": {"strain_rate": 1.0, "fast_start": 8.0}},
+    "fast": {"compression": {"strain_rate": 4.0, "fast_start": 2.0}, "brazilian": {"strain_rate": 2.0, "fast_start": 4.0}},
+}}
 
 
 def size_scaled_rate(rate, n_basis, n, test, frame="absolute"):
@@ -135,13 +150,14 @@ def size_scaled_rate(rate, n_basis, n, test, frame="absolute"):
     return float(f"{rate * (n / n_basis) ** QS_RATE_EXPONENT_FRAME[frame][test]:.3g}")
 
 
-def preset_fields(name, test):
-    """The fields a preset sets for a test (a copy); ParamError for an unknown preset or test."""
+def preset_fields(name, test, frame="absolute"):
+    """The fields a preset sets for a test (a copy), with the damping frame's own rate and fast start where it has
+    them (PRESET_FRAME); ParamError for an unknown preset or test."""
     if name not in PRESETS:
         raise ParamError(f"unknown preset {name!r} (--preset); known: {', '.join(PRESETS)}")
     if test not in PRESETS[name]:
         raise ParamError(f"unknown test {test!r}; known: {', '.join(TESTS)}")
-    return dict(PRESETS[name][test])
+    return dict(PRESETS[name][test], **PRESET_FRAME.get(frame, {}).get(name, {}).get(test, {}))
 
 
 MIN_PARTICLES = 200  # below this a cylinder of uniform spheres has D/R < ~8: no continuum left to measure
@@ -311,9 +327,10 @@ def resolve(**kw):
     if test not in TESTS:
         raise ParamError(f"unknown test {test!r}; known: {', '.join(TESTS)}")
     # an explicit preset overrides the calibration's resolution; the default one fills only what nothing else set
-    soft = preset_fields(DEFAULT_PRESET, test) if preset is None else {}
+    frame = kw.get("damping_frame") or Params.damping_frame
+    soft = preset_fields(DEFAULT_PRESET, test, frame) if preset is None else {}
     if preset is not None:
-        base.update(preset_fields(preset, test))
+        base.update(preset_fields(preset, test, frame))
     base.update({k: v for k, v in kw.items() if v is not None})
     p = Params(**base)
     if p.test not in TESTS:
@@ -358,14 +375,13 @@ def resolve(**kw):
 
 def _size_rate(p, name):
     """p.strain_rate from the preset `name` scaled to p's size (size_scaled_rate); records where it came from."""
-    pf = PRESETS[name][p.test]
+    pf = preset_fields(name, p.test, p.damping_frame)
     if "strain_rate" not in pf or "n" not in pf:
-        name, pf = RATE_BASIS_PRESET, PRESETS[RATE_BASIS_PRESET][p.test]
+        name, pf = RATE_BASIS_PRESET, preset_fields(RATE_BASIS_PRESET, p.test, p.damping_frame)
     n = estimate_n(p)
     p.strain_rate = size_scaled_rate(pf["strain_rate"], pf["n"], n, p.test, p.damping_frame)
-    p.strain_rate_source = (f"the {name} preset's {pf['strain_rate']:g}/s at n {pf['n']}" if n <= pf["n"] else
-                            f"the {name} preset's {pf['strain_rate']:g}/s at n {pf['n']} scaled to n {n} by "
-                            f"(n/{pf['n']})^{QS_RATE_EXPONENT_FRAME[p.damping_frame][p.test]:g}"
+    p.strain_rate_source = (f"the {name} preset's {pf['strain_rate']:g}/s at n {pf['n']}"
+                            + ("" if n <= pf["n"] else f" scaled to n {n} by (n/{pf['n']})^{QS_RATE_EXPONENT_FRAME[p.damping_frame][p.test]:g}")
                             + ("" if p.damping_frame == "absolute" else f" ({p.damping_frame} damping)"))
 
 

@@ -58,28 +58,32 @@ QS_SLOWEST = {10000: 0.125, 20000: 0.125}
 
 # the study again with the damping of the velocity fluctuation (Params.damping_frame "affine", ConcreteAffineDamping;
 # session 16): its base point, its rates (up to 4/s: 2/s was within the tolerance at 1,000-2,000 spheres, so the
-# grid would have capped their quasi-static rate; it still caps them at 4/s) and its slowest rate, 0.25/s everywhere
-# (at 10,000 spheres 0.5/s is +1.0 % against it, at the edge of qs_unsettled's half tolerance: 0.125/s not run there)
-QS_RATES_FRAME = {"absolute": QS_RATES, "affine": [0.25, 0.5, 1.0, 2.0, 4.0]}
-QS_SLOWEST_FRAME = {"absolute": QS_SLOWEST, "affine": {}}
+# grid would have capped their quasi-static rate; it still caps them at 4/s) and its slowest rate, 0.25/s, and 0.125/s
+# at 10,000 spheres (session 17), where 0.5/s was +1.0 % against 0.25/s, at the edge of qs_unsettled's half tolerance
+QS_RATES_FRAME = {"absolute": QS_RATES, "affine": [0.125, 0.25, 0.5, 1.0, 2.0, 4.0]}
+QS_SLOWEST_FRAME = {"absolute": QS_SLOWEST, "affine": {10000: 0.125}}
 
 
-def qs_base(frame="absolute"):
-    """The fields every run of the study shares: BASE, with damping_frame where it is not the default."""
-    return dict(BASE) if frame == "absolute" else dict(BASE, damping_frame=frame)
+def qs_base(frame="absolute", damping=BASE["damping"]):
+    """The fields every run of the study shares: BASE, with damping_frame where it is not the default and the damping
+    alpha where it is not BASE's (a study of the damping's part in the rate effect, session 17)."""
+    f = dict(BASE, damping=damping)
+    return f if frame == "absolute" else dict(f, damping_frame=frame)
 
 
-def qs_rates(n, frame="absolute"):
-    """The rates of the study at size n, slowest first."""
-    return [r for r in QS_RATES_FRAME[frame] if r >= QS_SLOWEST_FRAME[frame].get(n, QS_SLOWEST_DEFAULT)]
+def qs_rates(n, frame="absolute", damping=BASE["damping"]):
+    """The rates of the study at size n, slowest first (QS_SLOWEST_FRAME's slower rates belong to BASE's damping: a study
+    at another damping starts at QS_SLOWEST_DEFAULT)."""
+    slowest = QS_SLOWEST_FRAME[frame].get(n, QS_SLOWEST_DEFAULT) if damping == BASE["damping"] else QS_SLOWEST_DEFAULT
+    return [r for r in QS_RATES_FRAME[frame] if r >= slowest]
 
 
-def qs_points(seeds=(1, 2), sizes=QS_N, test="compression", frame="absolute"):
+def qs_points(seeds=(1, 2), sizes=QS_N, test="compression", frame="absolute", damping=BASE["damping"]):
     """(test, fields, seed) of the quasi-static-rate study, cheapest first (the largest size at its slowest rate last)."""
-    return sorted(((test, dict(qs_base(frame), n=n, strain_rate=r), s) for n in sizes for r in qs_rates(n, frame) for s in seeds), key=cost_estimate)
+    return sorted(((test, dict(qs_base(frame, damping), n=n, strain_rate=r), s) for n in sizes for r in qs_rates(n, frame, damping) for s in seeds), key=cost_estimate)
 
 
-def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression", frame="absolute"):
+def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression", frame="absolute", damping=BASE["damping"]):
     """{n: {"seeds", "rates": {rate: {<strength>, "diff_pct", "steps", "wall_s"}}, "rate"}} from the study's runs of
     `test`; its strength is KEYS[test][0] (fc_MPa, ft_MPa). Means are over the seeds run at every rate of that size
     (paired: the same packings), diff_pct against the slowest rate kept (qs_rates(n)[0] once it is run); "rate" is
@@ -89,8 +93,8 @@ def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression", frame
     k_s = KEYS[test][0]
     out = {}
     for n in sizes:
-        rs = [r for r in recs if r["test"] == test and r["fields"] == dict(qs_base(frame), n=n, strain_rate=r["fields"]["strain_rate"])
-              and r["fields"]["strain_rate"] in qs_rates(n, frame) and r.get(k_s)]
+        rs = [r for r in recs if r["test"] == test and r["fields"] == dict(qs_base(frame, damping), n=n, strain_rate=r["fields"]["strain_rate"])
+              and r["fields"]["strain_rate"] in qs_rates(n, frame, damping) and r.get(k_s)]
         rates = sorted({r["fields"]["strain_rate"] for r in rs})
         if QS_SLOWEST_DEFAULT not in rates:
             continue
@@ -103,7 +107,7 @@ def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression", frame
             row[v] = {k: statistics.mean(r[k] for r in sel) for k in (k_s, "steps", "wall_s")}
         for v in rates:
             row[v]["diff_pct"] = 100 * (row[v][k_s] / row[rates[0]][k_s] - 1)
-        ours = qs_rates(n, frame)
+        ours = qs_rates(n, frame, damping)
         q = None  # until the size's slowest rate is run, no answer
         if rates[0] == ours[0]:
             for v in ours:
@@ -277,6 +281,82 @@ def fs_choice(rows, tol_pct):
     return float(max(ok)) if ok else 1.0
 
 
+# the speed presets' rate under another damping frame (Params.damping_frame "affine", session 17): the balanced preset's
+# point (n, dt_safety, damping) at each of PF_RATES, 3 seeds, at a constant rate and with the presets' fast start, against
+# the same REFERENCE (NewtonIntegrator's damping: the most accurate point measured); a preset's rate is the cheapest
+# constant-rate point within its tolerance (cheapest_within) whose fast start then moves the strength and E by at most
+# FS_TOL_SHARE of it (fs_ok), as the presets themselves were chosen (sessions 4, 14-15)
+PF_RATES = [1.0, 2.0, 4.0]
+PF_TOL_PCT = {"balanced": 2.0, "fast": 5.0}
+# the platens' rate of the study's fast start, the balanced preset's 1/s x 8: a faster rate starts fast by PF_FAST_RATE /
+# rate only (4 at 2/s, 2 at 4/s). The fast preset's 2/s x 8 (16/s) moved E by -11.5 % in compression with the affine
+# damping (-2.2 % with NewtonIntegrator's, bench/tradeoff/fast_start.md), most likely because the affine fit leaves the
+# specimen's slowest, nearly affine vibration undamped for the faster platens to excite (bench/README.md, session 17)
+PF_FAST_RATE = 8.0
+
+
+def pf_fast_start(rate):
+    """The fast start of the study's point at `rate`: the presets' P.FAST_START, at most PF_FAST_RATE / rate."""
+    return float(min(P.FAST_START, PF_FAST_RATE / rate))
+
+
+def pf_fields(test, frame, rate):
+    """The balanced preset's point at `rate` in damping frame `frame`, at a constant rate."""
+    return dict({k: P.preset_fields("balanced", test)[k] for k in BASE}, strain_rate=float(rate), damping_frame=frame)
+
+
+def pf_runs(test="compression", frame="affine", seeds=(1, 2, 3)):
+    """(test, fields, seed) of the study: the reference, and each rate at a constant rate and with the presets' fast start."""
+    out = [(test, dict(REFERENCE), s) for s in seeds]
+    for r in PF_RATES:
+        f = pf_fields(test, frame, r)
+        out += [(test, f, s) for s in seeds] + [(test, fs_fields(f, pf_fast_start(r), P.FAST_START_UNTIL), s) for s in seeds]
+    return sorted(out, key=cost_estimate)
+
+
+def pf_scaled_ok(rate, test, frame, qs, tol_pct, n_basis):
+    """{n: (scaled rate, the study's quasi-static rate at tol_pct)} for each size of the quasi-static study `qs` (as
+    quasi_static(...) returns it, in `frame`) above n_basis, and whether `rate`, scaled to every such size by
+    params.size_scaled_rate (as a larger specimen gets it), stays at or below that size's rate read off its fit at
+    tol_pct (qs_fit_rate): a preset must keep its tolerance where it is scaled to."""
+    sizes = {}
+    for n, v in sorted(qs.items()):
+        if n <= n_basis or v.get("fit") is None:
+            continue
+        q = qs_fit_rate(v["rates"], v["fit"], tol_pct)
+        if q is not None:
+            sizes[n] = (P.size_scaled_rate(rate, n_basis, n, test, frame), q)
+    return sizes, all(r <= q for r, q in sizes.values())
+
+
+def preset_frame_study(recs, test="compression", frame="affine", seeds=(1, 2, 3), qs=None):
+    """{"rows": [{rate, <table row's measures at a constant rate>, fast_start_factor, fast_start: fs_paired's measures,
+    "scaled": {preset: pf_scaled_ok's sizes}}], "<preset>": {"strain_rate", "fast_start"} or None} for the presets of
+    PF_TOL_PCT, from the kept runs of pf_runs; with `qs` (the frame's quasi-static study of `test`) a rate must also
+    pass pf_scaled_ok at the preset's tolerance."""
+    consts = [r for r in recs if r["test"] == test and r["seed"] in seeds
+              and (r["fields"] == REFERENCE or r["fields"] in [pf_fields(test, frame, v) for v in PF_RATES])]
+    rows = [r for r in table(consts) if r["axis"] != "seed spread" and r["fields"] != REFERENCE]
+    k_s = KEYS[test][0]
+    n_basis = P.preset_fields("balanced", test)["n"]
+    out = {"rows": []}
+    for row in sorted(rows, key=lambda r: r["fields"]["strain_rate"]):
+        f = row["fields"]
+        const = {r["seed"]: r for r in consts if r["fields"] == f and r.get(k_s)}
+        fs = fs_fields(f, pf_fast_start(f["strain_rate"]), P.FAST_START_UNTIL)
+        fast = {r["seed"]: r for r in recs if r["test"] == test and r["fields"] == fs and r.get(k_s)}
+        both = sorted(set(const) & set(fast))
+        scaled = {name: pf_scaled_ok(f["strain_rate"], test, frame, qs or {}, tol, n_basis) for name, tol in PF_TOL_PCT.items()}
+        out["rows"].append(dict(row, rate=f["strain_rate"], fast_start_factor=fs["fast_start"],
+                                fast_start=fs_paired(test, [(s, const[s], fast[s]) for s in both]) if both else None,
+                                scaled={name: {"sizes": {str(n): v for n, v in sz.items()}, "ok": ok} for name, (sz, ok) in scaled.items()}))
+    for name, tol in PF_TOL_PCT.items():
+        ok = [r for r in out["rows"] if r["fast_start"] is not None and fs_ok(r["fast_start"], tol) and r["scaled"][name]["ok"]]
+        best = cheapest_within(ok, test, tol)
+        out[name] = None if best is None else {"strain_rate": best["rate"], "fast_start": best["fast_start_factor"]}
+    return out
+
+
 # the fast start of a calibrated grade (calibration/<grade>.json), whose bonds' strengths scatter (Weibull) so that a
 # stress ends it (loading.onset_stress): the grade's validation seeds, whose constant-rate runs are kept in
 # calibration/runs/ (calibrate.validate), each paired with the same fields and the presets' fast start
@@ -334,10 +414,11 @@ def fs_grade_choice(rows, tol_pct, fast_start=P.FAST_START, load=None):
     return out
 
 
-def qs_name(test, frame="absolute"):
+def qs_name(test, frame="absolute", damping=BASE["damping"]):
     """The study's file name in bench/tradeoff/ (without .json / .md): quasi_static (compression), quasi_static_<test>,
-    and _<frame> for a damping frame other than the default."""
-    return "quasi_static" + ("" if test == "compression" else f"_{test}") + ("" if frame == "absolute" else f"_{frame}")
+    _<frame> for a damping frame other than the default, and _damping<alpha> for a damping other than BASE's."""
+    return ("quasi_static" + ("" if test == "compression" else f"_{test}") + ("" if frame == "absolute" else f"_{frame}")
+            + ("" if damping == BASE["damping"] else f"_damping{damping:g}"))
 
 
 def qs_rate_exponent(qs, key="rate"):
@@ -457,7 +538,7 @@ def label(test, f):
             return "preset", name
     if test == "compression" and f == scaling_fields(f["n"]):
         return "scaling", f["n"]
-    moved = [k for k in f if f[k] != BASE[k]]
+    moved = [k for k in f if f[k] != BASE.get(k)]
     return (moved[0], f[moved[0]]) if len(moved) == 1 else ("+".join(moved), None)
 
 

@@ -183,6 +183,32 @@ def test_the_affine_study_keeps_its_own_runs_and_files():
     assert T.quasi_static(recs)[20000]["rates"][0.25]["fc_MPa"] == 99.0  # the absolute study reads its own
 
 
+def test_a_study_at_another_damping_keeps_its_own_runs_and_files():
+    """scripts/tradeoff.py --quasi-static --damping 0.2: its runs carry damping 0.2 (BASE's 0.4 runs are the default
+    study's), its file names say so, and BASE's damping keeps the names and fields of the studies run before it. By
+    hand: n 4000 at 28.0 / 28.2 / 28.5 / 29.0 MPa (0.25-2/s): +0.7 % at 0.5/s, +1.8 % at 1/s, +3.6 % at 2/s, so q = 1/s."""
+    from yade_concrete import tradeoff as T
+
+    assert T.qs_name("compression", "affine", 0.2) == "quasi_static_affine_damping0.2"
+    assert T.qs_name("brazilian", damping=0.8) == "quasi_static_brazilian_damping0.8"
+    assert T.qs_name("compression", "affine", T.BASE["damping"]) == "quasi_static_affine"
+    assert T.qs_base() == T.BASE and T.qs_base("affine") == dict(T.BASE, damping_frame="affine")
+    assert T.qs_base("affine", 0.2) == dict(T.BASE, damping=0.2, damping_frame="affine")
+    assert all(p[1]["damping"] == 0.2 for p in T.qs_points((1,), (4000,), frame="affine", damping=0.2))
+    # the slower rate where the default study's peak still moved is that study's: another damping starts at 0.25/s
+    assert T.qs_rates(10000, "affine") == [0.125, 0.25, 0.5, 1.0, 2.0, 4.0]
+    assert T.qs_rates(10000, "affine", 0.2) == [0.25, 0.5, 1.0, 2.0, 4.0]
+
+    def rec(rate, fc, damping):
+        return {"test": "compression", "fields": dict(T.qs_base("affine", damping), n=4000, strain_rate=rate), "seed": 1, "fc_MPa": fc,
+                "steps": 1000 / rate, "wall_s": 1.0 / rate}
+
+    recs = [rec(r, fc, 0.2) for r, fc in zip((0.25, 0.5, 1.0, 2.0, 4.0), (28.0, 28.2, 28.5, 29.0, 30.0))]
+    recs += [rec(r, 99.0, 0.4) for r in (0.25, 0.5, 1.0, 2.0, 4.0)]
+    qs = T.quasi_static(recs, frame="affine", damping=0.2)
+    assert qs[4000]["rate"] == 1.0 and qs[4000]["rates"][2.0]["diff_pct"] == pytest.approx(100 * (29.0 / 28.0 - 1))
+    assert T.quasi_static(recs, frame="affine")[4000]["rates"][0.25]["fc_MPa"] == 99.0  # BASE's damping reads its own
+
 def test_damping_bias_by_hand():
     """measure.damping_bias on the cube's corners with a strong field: compression K = 5/s along z (K A = 0.5 m/s
     > C), spin OMEGA0; fluctuation C s along z; force F along z. By hand: every corner's field speed is
@@ -207,15 +233,16 @@ def test_damping_bias_by_hand():
 
 
 def test_a_larger_specimen_with_the_affine_damping_gets_its_own_exponent():
-    """The balanced preset's 1/s at n 2000, scaled to n 10000 by the affine study's n^-0.583: 5^-0.583 = 0.3913 /s
-    (NewtonIntegrator's damping: n^-0.598, 0.382 /s); the exponent is the kept study's (quasi_static_affine.json)."""
+    """The balanced preset's rate at n 2000 with the affine damping (compression 2/s, PRESET_FRAME), scaled to n 10000
+    by the affine study's n^-0.581: 2 x 5^-0.581 = 0.7851 /s (NewtonIntegrator's damping: 1/s x 5^-0.598, 0.382 /s);
+    the exponent is the kept study's (quasi_static_affine.json)."""
     import json
     import os
 
     from yade_concrete import tradeoff as T
 
     p = P.resolve(test="compression", n=10000, damping_frame="affine")
-    assert p.strain_rate == 0.391 and "^-0.583 (affine damping)" in p.strain_rate_source
+    assert p.strain_rate == 0.785 and "^-0.581 (affine damping)" in p.strain_rate_source
     assert P.resolve(test="compression", n=10000).strain_rate == 0.382
     # splitting: the affine study's n^-0.640 (over 1,000-10,000 spheres), steeper than NewtonIntegrator's n^-0.481:
     # 5^-0.640 = 0.3569 /s against 0.461 /s
@@ -225,3 +252,119 @@ def test_a_larger_specimen_with_the_affine_damping_gets_its_own_exponent():
         with open(path) as f:
             qs = {int(n): v for n, v in json.load(f).items()}
         assert P.QS_RATE_EXPONENT_FRAME["affine"][test] == pytest.approx(T.qs_rate_exponent(qs, "fit_rate"), abs=5e-4)
+
+
+def test_the_studys_damping_flags_are_checked_before_any_run():
+    """scripts/tradeoff.py: --damping and --damping-frame belong to --quasi-static, and an alpha outside [0, 1) is
+    refused by name, before YADE is started."""
+    import os
+    import subprocess
+    import sys
+
+    script = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "tradeoff.py")
+    for args, msg in ((["--damping", "0.2"], "--damping goes with --quasi-static"),
+                      (["--quasi-static", "--damping", "1.5"], "--damping must be in [0, 1), got 1.5"),
+                      (["--damping-frame", "affine"], "--damping-frame goes with --quasi-static")):
+        r = subprocess.run([sys.executable, script] + args, capture_output=True, text=True, timeout=60)
+        assert r.returncode != 0 and msg in r.stderr, (args, r.stderr)
+
+
+def test_the_presets_rate_under_the_affine_damping_by_hand():
+    """tradeoff.preset_frame_study on hand-made runs (3 seeds, 2,000 spheres, steps 6000 / rate): the reference at
+    30.0 MPa, E 25 GPa; 1 / 2 / 4 /s at 29.7 / 29.5 / 29.8 MPa (-1.0 / -1.7 / -0.7 %), each fast start equal to its
+    constant-rate run. All three are within 2 %; 4/s is the cheapest, but scaled to 4,000 spheres by n^-0.581 it is
+    4 x 2^-0.581 = 2.67/s, above that size's rate at 2 % off its fit 30 + 0.3 r (slowest 0.25/s: 30.075 x 1.02 = 30 +
+    0.3 r, r = 2.255/s), so balanced is 2/s (1.33/s there) with the fast start 8/2 = 4; at 5 % the rate there is
+    5.26/s, capped at the fastest run, 4/s: fast is 4/s with the fast start 2."""
+    from yade_concrete import tradeoff as T
+
+    def rec(fields, fc, seed, rate):
+        return {"test": "compression", "fields": fields, "seed": seed, "fc_MPa": fc + 0.1 * (seed - 2), "E_GPa": 25.0,
+                "steps": 6000 / rate, "wall_s": 1.0, "n_particles": 2000, "eps_peak": 2e-3}
+
+    recs = [rec(dict(T.REFERENCE), 30.0, s, 0.25) for s in (1, 2, 3)]
+    for rate, fc in ((1.0, 29.7), (2.0, 29.5), (4.0, 29.8)):
+        f = T.pf_fields("compression", "affine", rate)
+        assert f == dict(n=2000, dt_safety=0.8, strain_rate=rate, damping=0.4, damping_frame="affine")
+        fs = T.fs_fields(f, T.pf_fast_start(rate), P.FAST_START_UNTIL)
+        recs += [rec(f, fc, s, rate) for s in (1, 2, 3)] + [dict(rec(fs, fc, s, rate), steps=3000 / rate) for s in (1, 2, 3)]
+    assert {p[1].get("fast_start") for p in T.pf_runs("compression")} == {None, 8.0, 4.0, 2.0}
+    qs = {4000: {"rates": {0.25: {}, 4.0: {}}, "fit": {"f0": 30.0, "a": 0.3, "p": 1.0}}}
+    st = T.preset_frame_study(recs, "compression", "affine", qs=qs)
+    assert [r["rate"] for r in st["rows"]] == [1.0, 2.0, 4.0]
+    assert st["rows"][1]["err_fc_MPa_pct"] == pytest.approx(100 * (29.5 / 30.0 - 1))
+    assert st["rows"][2]["scaled"]["balanced"]["sizes"]["4000"] == pytest.approx((2.67, 2.255), abs=1e-3)
+    assert not st["rows"][2]["scaled"]["balanced"]["ok"] and st["rows"][2]["scaled"]["fast"]["ok"]
+    assert st["rows"][0]["fast_start"]["steps_saved_pct"] == pytest.approx(50.0)
+    assert st["balanced"] == {"strain_rate": 2.0, "fast_start": 4.0}
+    assert st["fast"] == {"strain_rate": 4.0, "fast_start": 2.0}
+    # without the larger sizes' constraint the cheapest within 2 % wins
+    assert T.preset_frame_study(recs, "compression", "affine")["balanced"] == {"strain_rate": 4.0, "fast_start": 2.0}
+
+
+def test_the_presets_with_the_affine_damping_are_the_kept_studys_picks():
+    """params.PRESET_FRAME holds what `scripts/tradeoff.py --presets --damping-frame affine` picked (presets_affine.json),
+    and a scene resolved with --damping-frame affine gets it: the balanced compression at 2/s with a fast start of 4
+    (platens at 8/s until the fast start ends, as the default balanced 1/s x 8), scaled for a larger specimen by the
+    affine exponent: 2 x 5^-0.581 = 0.785/s at n 10000. The accurate preset and NewtonIntegrator's presets are unchanged."""
+    import json
+    import os
+
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "bench", "tradeoff", "presets_affine.json")
+    with open(path) as f:
+        kept = json.load(f)
+    for test in P.TESTS:
+        for name in ("balanced", "fast"):
+            assert P.PRESET_FRAME["affine"][name][test] == kept[test][name], (test, name)
+    p = P.resolve(test="compression", damping_frame="affine", calibration=P.PROVISIONAL_NAME)
+    assert (p.strain_rate, p.fast_start) == (2.0, 4.0) and "(affine damping)" in p.strain_rate_source
+    assert P.resolve(test="compression", damping_frame="affine", n=10000).strain_rate == 0.785
+    p = P.resolve(test="compression", damping_frame="affine", preset="fast", calibration=P.PROVISIONAL_NAME)
+    assert (p.strain_rate, p.fast_start) == (4.0, 2.0)
+    assert P.resolve(test="compression", damping_frame="affine", preset="accurate").strain_rate == 0.25
+    p = P.resolve(test="compression", calibration=P.PROVISIONAL_NAME)
+    assert (p.strain_rate, p.fast_start) == (1.0, 8.0)
+    # an explicit rate or fast start wins over the frame's preset
+    assert P.resolve(test="compression", damping_frame="affine", strain_rate=0.5).strain_rate == 0.5
+    assert P.resolve(test="compression", damping_frame="affine", fast_start=1.0).fast_start == 1.0
+
+
+def test_the_fast_starts_limit_with_the_affine_damping_lies_between_the_kept_runs():
+    """loading.MAX_STRAIN_PER_TRANSIT_FRAME["affine"] lies between the fast starts of presets_affine.json (platens at 8/s,
+    every measure within half the balanced tolerance: strength 1 %, E 2.5 %) and the 16/s ones kept from session 17's
+    first pass (2/s x 8 and 4/s x 4 at n 2000: E 11.5 % and 7.8 % low in compression), and an asked-for fast start above
+    it is refused by name before anything runs, while NewtonIntegrator's own limit lets it through. By hand: the runs'
+    transit T is their strain per transit / 16/s (19.3 us); the largest fast start at 2/s is floor(10 x 1.6e-4 / (2 T)) / 10
+    = 4.1."""
+    import json
+    import os
+
+    from yade_concrete import loading, tradeoff as T
+
+    here = os.path.join(os.path.dirname(__file__), "..", "..", "bench", "tradeoff")
+    with open(os.path.join(here, "presets_affine.json")) as f:
+        kept = json.load(f)
+    ok = [r["fast_start"]["strain_per_transit"] for t in P.TESTS for r in kept[t]["rows"]
+          if abs(r["fast_start"]["diff_pct"]) <= 1.0 and abs(r["fast_start"].get("E_diff_pct") or 0) <= 2.5]
+    bad = []
+    for rate, factor in ((2.0, 8.0), (4.0, 4.0)):
+        f = T.pf_fields("compression", "affine", rate)
+        pairs = []
+        for s in (1, 2, 3):
+            runs = []
+            for fields in (f, T.fs_fields(f, factor, P.FAST_START_UNTIL)):
+                with open(os.path.join(here, "runs", T.key("compression", fields, s, "C25") + ".json")) as fh:
+                    runs.append(json.load(fh))
+            pairs.append((s, *runs))
+        row = T.fs_paired("compression", pairs)
+        assert row["E_diff_pct"] < -5
+        bad.append(row["strain_per_transit"])
+    assert len(ok) == 6 and max(ok) <= loading.MAX_STRAIN_PER_TRANSIT_FRAME["affine"] < min(bad)
+    assert loading.MAX_STRAIN_PER_TRANSIT_FRAME["absolute"] == loading.MAX_STRAIN_PER_TRANSIT
+    p = P.resolve(test="compression", n=2000, strain_rate=2.0, fast_start=8.0, damping_frame="affine", calibration=P.PROVISIONAL_NAME)
+    transit = min(bad) / 16.0
+    assert transit == pytest.approx(19.3e-6, abs=0.05e-6) and math.floor(10 * 1.6e-4 / (2 * transit)) / 10 == 4.1
+    with pytest.raises(P.ParamError, match=r"fast_start \(--fast-start\) 8 at 2/s .* with the affine damping .* use --fast-start 4.1 or less"):
+        loading.limit_fast_start(p, transit)
+    p.damping_frame = "absolute"
+    assert loading.limit_fast_start(p, transit) is None

@@ -166,16 +166,21 @@ def collect(a, pts, tradeoff, describe):
     return recs
 
 
+def seeds_and_tests(a, tradeoff, default_tests):
+    """--seeds as ints and --tests (default default_tests) as names; exits naming an unknown test."""
+    tests = (a.tests or default_tests).split(",")
+    bad = [t for t in tests if t not in tradeoff.KEYS]
+    if bad:
+        sys.exit(f"tradeoff.py: error: --tests {','.join(bad)}: not a test (known: {', '.join(tradeoff.KEYS)})")
+    return tuple(int(s) for s in a.seeds.split(",")), tests
+
+
 def quasi_static(a, tradeoff, output):
-    seeds = tuple(int(s) for s in a.seeds.split(","))
     given = tradeoff.QS_N if a.n is None else a.n.split(",")
     unknown = [str(n) for n in given if str(n).strip() not in map(str, tradeoff.QS_N)]
     if unknown:
         sys.exit(f"tradeoff.py: error: --n {','.join(unknown)}: not a size of the quasi-static study (tradeoff.QS_N: {tradeoff.QS_N})")
-    tests = (a.tests or "compression").split(",")
-    bad = [t for t in tests if t not in tradeoff.KEYS]
-    if bad:
-        sys.exit(f"tradeoff.py: error: --tests {','.join(bad)}: not a test (known: {', '.join(tradeoff.KEYS)})")
+    seeds, tests = seeds_and_tests(a, tradeoff, "compression")
     sizes = [int(n) for n in given]
     for test in tests:
         k_s = tradeoff.KEYS[test][0]
@@ -223,11 +228,7 @@ def quasi_static(a, tradeoff, output):
 def presets(a, tradeoff, output):
     from yade_concrete import params as P
 
-    seeds = tuple(int(s) for s in a.seeds.split(","))
-    tests = (a.tests or "compression,brazilian").split(",")
-    bad = [t for t in tests if t not in tradeoff.KEYS]
-    if bad:
-        sys.exit(f"tradeoff.py: error: --tests {','.join(bad)}: not a test (known: {', '.join(tradeoff.KEYS)})")
+    seeds, tests = seeds_and_tests(a, tradeoff, "compression,brazilian")
     frame = a.damping_frame
     out, picks, lines = {}, [], [f"`/usr/bin/python3 scripts/tradeoff.py --presets --damping-frame {frame} --tests {','.join(tests)} --seeds {a.seeds}`: "
                       f"{a.grade} (the provisional set), the balanced preset's point with the damping of the velocity fluctuation "
@@ -273,11 +274,7 @@ def presets(a, tradeoff, output):
 def fast_start(a, tradeoff, output):
     from yade_concrete import params as P
 
-    seeds = tuple(int(s) for s in a.seeds.split(","))
-    tests = (a.tests or "compression,brazilian").split(",")
-    bad = [t for t in tests if t not in tradeoff.KEYS]
-    if bad:
-        sys.exit(f"tradeoff.py: error: --tests {','.join(bad)}: not a test (known: {', '.join(tradeoff.KEYS)})")
+    seeds, tests = seeds_and_tests(a, tradeoff, "compression,brazilian")
     labels = None if a.points is None else a.points.split(",")
     known = tradeoff.fs_points(seeds=seeds)
     if labels and set(labels) - set(known):

@@ -334,8 +334,8 @@ def preset_frame_study(recs, test="compression", frame="affine", seeds=(1, 2, 3)
     "scaled": {preset: pf_scaled_ok's sizes}}], "<preset>": {"strain_rate", "fast_start"} or None} for the presets of
     PF_TOL_PCT, from the kept runs of pf_runs; with `qs` (the frame's quasi-static study of `test`) a rate must also
     pass pf_scaled_ok at the preset's tolerance."""
-    consts = [r for r in recs if r["test"] == test and r["seed"] in seeds
-              and (r["fields"] == REFERENCE or r["fields"] in [pf_fields(test, frame, v) for v in PF_RATES])]
+    points = [REFERENCE] + [pf_fields(test, frame, v) for v in PF_RATES]
+    consts = [r for r in recs if r["test"] == test and r["seed"] in seeds and r["fields"] in points]
     rows = [r for r in table(consts) if r["axis"] != "seed spread" and r["fields"] != REFERENCE]
     k_s = KEYS[test][0]
     n_basis = P.preset_fields("balanced", test)["n"]

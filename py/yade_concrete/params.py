@@ -125,6 +125,13 @@ QS_RATE_EXPONENT = {"compression": -0.598, "brazilian": -0.481}
 # rates are higher at every size, but splitting's fall more steeply: its balanced 1/s scaled to n 10000 is 0.357/s
 # (NewtonIntegrator's: 0.461/s), at a smaller error.
 QS_RATE_EXPONENT_FRAME = {"absolute": QS_RATE_EXPONENT, "affine": {"compression": -0.581, "brazilian": -0.640}}
+# the same at another damping alpha (Params.damping; the two above are alpha 0.4's): {(frame, alpha): {test: exponent}},
+# from `scripts/tradeoff.py --quasi-static --tests <test> --damping-frame <frame> --damping <alpha>` (bench/tradeoff/
+# quasi_static*_<frame>_damping<alpha>.md). Alpha 0.2 with the affine damping (sessions 17-18): compression over n
+# 2000-20000, 3 seeds (n 2000 capped at 4/s, the grid's top); splitting over n 1000-10000, seeds 1 and 2. An alpha not in
+# it gets its frame's alpha 0.4 exponent (rate_exponent), and the rate's source says so.
+QS_RATE_EXPONENT_DAMPING = {("affine", 0.2): {"compression": -0.293, "brazilian": -0.563}}
+QS_RATE_EXPONENT_BASE_DAMPING = 0.4  # the alpha of QS_RATE_EXPONENT_FRAME's studies
 RATE_BASIS_PRESET = "balanced"  # the rate a preset without one (lab) scales
 
 # The speed presets' rate and fast start with the damping of the velocity fluctuation (damping_frame "affine"), picked by
@@ -142,12 +149,21 @@ PRESET_FRAME = {"affine": {
 }}
 
 
-def size_scaled_rate(rate, n_basis, n, test, frame="absolute"):
+def rate_exponent(test, frame="absolute", damping=QS_RATE_EXPONENT_BASE_DAMPING):
+    """(exponent, alpha it was measured at) of the quasi-static rate against n for a test, damping frame and alpha:
+    QS_RATE_EXPONENT_DAMPING's where that alpha was studied, else the frame's alpha 0.4 one (QS_RATE_EXPONENT_FRAME)."""
+    own = QS_RATE_EXPONENT_DAMPING.get((frame, damping))
+    if own is not None:
+        return own[test], damping
+    return QS_RATE_EXPONENT_FRAME[frame][test], QS_RATE_EXPONENT_BASE_DAMPING
+
+
+def size_scaled_rate(rate, n_basis, n, test, frame="absolute", damping=QS_RATE_EXPONENT_BASE_DAMPING):
     """The strain rate of a specimen of n particles at the rate error that `rate` has at n_basis particles
-    (QS_RATE_EXPONENT_FRAME of the damping frame; 3 significant digits); `rate` itself for n <= n_basis."""
+    (rate_exponent of the damping frame and alpha; 3 significant digits); `rate` itself for n <= n_basis."""
     if n <= n_basis:
         return rate
-    return float(f"{rate * (n / n_basis) ** QS_RATE_EXPONENT_FRAME[frame][test]:.3g}")
+    return float(f"{rate * (n / n_basis) ** rate_exponent(test, frame, damping)[0]:.3g}")
 
 
 def preset_fields(name, test, frame="absolute"):
@@ -379,9 +395,11 @@ def _size_rate(p, name):
     if "strain_rate" not in pf or "n" not in pf:
         name, pf = RATE_BASIS_PRESET, preset_fields(RATE_BASIS_PRESET, p.test, p.damping_frame)
     n = estimate_n(p)
-    p.strain_rate = size_scaled_rate(pf["strain_rate"], pf["n"], n, p.test, p.damping_frame)
+    p.strain_rate = size_scaled_rate(pf["strain_rate"], pf["n"], n, p.test, p.damping_frame, p.damping)
+    exponent, measured_at = rate_exponent(p.test, p.damping_frame, p.damping)
     p.strain_rate_source = (f"the {name} preset's {pf['strain_rate']:g}/s at n {pf['n']}"
-                            + ("" if n <= pf["n"] else f" scaled to n {n} by (n/{pf['n']})^{QS_RATE_EXPONENT_FRAME[p.damping_frame][p.test]:g}")
+                            + ("" if n <= pf["n"] else f" scaled to n {n} by (n/{pf['n']})^{exponent:g}"
+                               + ("" if measured_at == p.damping else f", measured at damping {measured_at:g}"))
                             + ("" if p.damping_frame == "absolute" else f" ({p.damping_frame} damping)"))
 
 

@@ -368,3 +368,28 @@ def test_the_fast_starts_limit_with_the_affine_damping_lies_between_the_kept_run
         loading.limit_fast_start(p, transit)
     p.damping_frame = "absolute"
     assert loading.limit_fast_start(p, transit) is None
+
+
+def test_another_alpha_scales_a_larger_specimens_rate_by_its_own_exponent():
+    """Alpha 0.2 with the affine damping has exponents of its own (QS_RATE_EXPONENT_DAMPING, its kept studies, session
+    18): the balanced preset's 2/s at n 2000 with this damping (PRESET_FRAME), scaled to n 10000, is 2 x 5^-0.293 =
+    1.248 /s (alpha 0.4: 0.785 /s); splitting's 1/s is 5^-0.563 = 0.4041 /s. An alpha without a study gets its frame's
+    alpha 0.4 exponent, and the rate's source says so: NewtonIntegrator's damping at 0.8, 1/s x 5^-0.598 = 0.382 /s."""
+    import json
+    import os
+
+    from yade_concrete import tradeoff as T
+
+    p = P.resolve(test="compression", n=10000, damping_frame="affine", damping=0.2)
+    assert p.damping == 0.2 and p.strain_rate == 1.25
+    assert "^-0.293 (affine damping)" in p.strain_rate_source and "measured at" not in p.strain_rate_source
+    assert P.resolve(test="brazilian", n=10000, damping_frame="affine", damping=0.2).strain_rate == 0.404
+    q = P.resolve(test="compression", n=10000, damping=0.8)
+    assert q.strain_rate == 0.382 and "^-0.598, measured at damping 0.4" in q.strain_rate_source
+    assert P.rate_exponent("compression", "affine", 0.4) == (-0.581, 0.4)
+    assert P.size_scaled_rate(2.0, 2000, 1000, "compression", "affine", 0.2) == 2.0  # a smaller specimen keeps the rate
+    for test in P.TESTS:
+        path = os.path.join(os.path.dirname(__file__), "..", "..", "bench", "tradeoff", T.qs_name(test, "affine", 0.2) + ".json")
+        with open(path) as f:
+            qs = {int(n): v for n, v in json.load(f).items()}
+        assert P.QS_RATE_EXPONENT_DAMPING[("affine", 0.2)][test] == pytest.approx(T.qs_rate_exponent(qs, "fit_rate"), abs=5e-4)

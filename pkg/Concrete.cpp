@@ -132,6 +132,7 @@ bool Law2_ScGeom_ConcretePhys_Concrete::go(shared_ptr<IGeom>& ig, shared_ptr<IPh
 	// contains only the code its features need.
 	ScGeom*       geom = static_cast<ScGeom*>(ig.get());
 	ConcretePhys* phys = static_cast<ConcretePhys*>(ip.get());
+	if (prefetchDistance > 0) prefetchAhead(I);
 	const int flags = (scene->trackEnergy ? 1 : 0) | (recordEvents ? 2 : 0) | (confinementFactor > 0 && confinement ? 4 : 0) | (rollingFriction > 0 ? 8 : 0);
 	if (jointElements > 0) {
 		switch (flags & 3) {
@@ -146,6 +147,54 @@ bool Law2_ScGeom_ConcretePhys_Concrete::go(shared_ptr<IGeom>& ig, shared_ptr<IPh
 		return buffered ? goImpl<false, false, false, false, true>(geom, phys, I) : goImpl<false, false, false, false, false>(geom, phys, I);
 	static const auto impl = goImpls(std::make_index_sequence<32> {});
 	return (this->*impl[flags | (buffered ? 16 : 0)])(geom, phys, I);
+}
+
+namespace {
+	template <class T> inline void prefetchObject(const T* p, size_t bytes = sizeof(T))
+	{
+		const char* c = reinterpret_cast<const char*>(p);
+		for (size_t b = 0; b < bytes; b += 64)
+			__builtin_prefetch(c + b, 1, 3);
+	}
+} // namespace
+
+// Three stages, each a pointer further down YADE's objects (the Interaction objects at 2d entries ahead, then at d
+// their geometry, physics and Body objects, then at d/2 the bodies' State and shape), so that each stage reads only
+// pointers whose memory an earlier stage already requested. Entries that are not real (the collider's potential
+// pairs) are prefetched too: InteractionLoop reads their bodies as well. The entries ahead may belong to another
+// thread's chunk: their pointers are only read (an aligned word) and prefetched, which never faults; in the sorted
+// container (InteractionLoop.loopOnSortedInteractions) linIx is not the loop's index and the prefetch only misses.
+void Law2_ScGeom_ConcretePhys_Concrete::prefetchAhead(const Interaction* I)
+{
+	const long k   = I->linIx;
+	const int  tid = threadNum();
+	if (k < 0 || tid >= maxPrefetchThreads) return;
+	PrefetchCursor& c = prefetchCursors[tid];
+	if (k <= c.last || k > c.far) c.far = c.near = c.nearest = k; // a new step, or this thread moved on to another chunk
+	c.last = k;
+	InteractionContainer& ic  = *scene->interactions;
+	const long            end = long(ic.size()) - 1, d = prefetchDistance;
+	for (const long e = std::min(end, k + 2 * d); c.far < e;)
+		prefetchObject(ic[++c.far].get());
+	const auto& bodies = *scene->bodies;
+	const long  nb     = long(bodies.size());
+	for (const long e = std::min(end, k + d); c.near < e;) {
+		const Interaction* J = ic[++c.near].get();
+		if (const IGeom* g = J->geom.get()) prefetchObject(g, sizeof(ScGeom));
+		if (const IPhys* p = J->phys.get()) prefetchObject(p, sizeof(ConcretePhys));
+		for (const long id : { long(J->getId1()), long(J->getId2()) })
+			if (id >= 0 && id < nb) prefetchObject(bodies[id].get());
+	}
+	for (const long e = std::min(end, k + d / 2); c.nearest < e;) {
+		const Interaction* J = ic[++c.nearest].get();
+		for (const long id : { long(J->getId1()), long(J->getId2()) }) {
+			if (id < 0 || id >= nb) continue;
+			const Body* b = bodies[id].get();
+			if (!b) continue;
+			if (const State* s = b->state.get()) prefetchObject(s);
+			if (const Shape* h = b->shape.get()) prefetchObject(h, sizeof(Sphere));
+		}
+	}
 }
 
 template <bool TrackEnergy, bool RecordEvents> bool Law2_ScGeom_ConcretePhys_Concrete::goJoint(ScGeom* geom, ConcretePhys* phys, Interaction* I)

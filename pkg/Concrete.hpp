@@ -140,6 +140,15 @@ public:
 	bool              buffersLive();
 	std::atomic<long> bufferCheckedIter { -1 };
 	bool              bufferLive = false;
+	// Prefetch of the interactions ahead of this one in the loop (prefetchDistance): per-thread cursors, one cache
+	// line each (the last entry this thread computed, and up to where each of the three stages has prefetched);
+	// a thread beyond maxPrefetchThreads does not prefetch.
+	struct alignas(64) PrefetchCursor {
+		long last = -1, far = -1, near = -1, nearest = -1;
+	};
+	static constexpr int maxPrefetchThreads = 64;
+	PrefetchCursor       prefetchCursors[maxPrefetchThreads];
+	void                 prefetchAhead(const Interaction* I);
 	DECLARE_LOGGER;
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(Law2_ScGeom_ConcretePhys_Concrete, LawFunctor,
 		"Contact law of [MaarifGaoLi]_ on plain :yref:`ScGeom` (yade-concrete plugin), eqs. (3), (8):\n\n"
@@ -155,6 +164,7 @@ public:
 		"the law adds ``elastPotential`` and ``plastDissip`` to ``O.energy``.\n\n"
 		"Platens: a :yref:`ConcreteMat` sphere against a :yref:`FrictMat` wall, box or facet is handled by the stock "
 		":yref:`Ip2_FrictMat_FrictMat_FrictPhys` and :yref:`Law2_ScGeom_FrictPhys_CundallStrack`.",
+		((int, prefetchDistance, 8, , "Software prefetch, a speed option that changes no result: while a contact is computed, the law asks the CPU to load the memory of the interactions this many entries ahead in :yref:`InteractionLoop`'s container (their geometry, physics and :yref:`Body` objects; twice as far ahead their :yref:`Interaction` objects, half as far their bodies' :yref:`State` and shape), which YADE keeps as separate objects spread over the heap. 0 or less: off. 8 made the loop 8-13 % faster at 20,000 spheres (-j1, -j2) and 8 % at 10,000 (-j2); at 2,000 spheres, and at 10,000 at -j1 in a quiet spell of the host, it changed nothing beyond the noise (scripts/bench_prefetch.py, bench/README.md)."))
 		((bool, recordEvents, false, , "Record every bond break in :yref:`breakEventData<Law2_ScGeom_ConcretePhys_Concrete.breakEventData>` (read it with ``breakEvents()``)."))
 		((long, bondsBrokenTension, 0, , "Bonds broken in tension so far (atomic counter, -j safe)."))
 		((long, bondsBrokenShear, 0, , "Bonds broken in shear so far (atomic counter, -j safe)."))

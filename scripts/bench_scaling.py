@@ -2,6 +2,7 @@
 
 /usr/bin/python3 scripts/bench_scaling.py [--n 1000,2000,4000,10000] [--threads 1,2] [--repeats 2] [--rates transit|measured|fitted]
     [--fast-start F] [--damping-frame affine] [--damping A] [--out bench/scaling.json]
+/usr/bin/python3 scripts/bench_scaling.py --table-only bench/scaling.json [--n 4000,10000,20000]   (no runs: a kept one's table)
 
 Each run is the user's command, `build/yade-concrete -jJ -n -x scripts/compression.py --calibration provisional
 --n N --strain-rate r(N) --fast-start F --no-plots`, in a fresh process (F 1, the default: a constant rate; F > 1: the
@@ -105,7 +106,7 @@ def table(rows, exps):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--n", default="1000,2000,4000,10000")
+    ap.add_argument("--n", default=None, help="the sizes (default 1000,2000,4000,10000; with --table-only: every size kept)")
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--rates", choices=("measured", "fitted", "transit"), default="transit", help="r(N): see above (default transit)")
@@ -117,7 +118,19 @@ def main():
     ap.add_argument("--damping", type=float, help="the damping alpha (default the scenes', 0.4); measured / fitted rates from that alpha's study "
                     "(scripts/tradeoff.py --quasi-static --damping A)")
     ap.add_argument("--out", default=os.path.join(REPO, "bench", "scaling.json"))
+    ap.add_argument("--table-only", metavar="JSON", help="no runs: the table and exponents of a kept benchmark's runs (of the sizes in --n, "
+                    "e.g. to leave out one whose rate the study capped), printed")
     a = ap.parse_args()
+    if a.table_only:
+        with open(a.table_only) as f:
+            runs = json.load(f)["runs"]
+        keep = None if a.n is None else {int(x) for x in a.n.split(",")}
+        runs = [r for r in runs if keep is None or r["n"] in keep]
+        if len({r["n"] for r in runs}) < 2:
+            sys.exit(f"bench_scaling.py: error: fewer than two sizes of {a.table_only} left (--n {a.n})")
+        print(table(*summarize(runs)))
+        return
+    a.n = a.n or "1000,2000,4000,10000"
     ns, js = [int(x) for x in a.n.split(",")], [int(x) for x in a.threads.split(",")]
     if a.rates in ("measured", "fitted"):
         path = rates_path(a.damping_frame, a.damping)

@@ -129,7 +129,8 @@ QS_RATE_EXPONENT_FRAME = {"absolute": QS_RATE_EXPONENT, "affine": {"compression"
 # from `scripts/tradeoff.py --quasi-static --tests <test> --damping-frame <frame> --damping <alpha>` (bench/tradeoff/
 # quasi_static*_<frame>_damping<alpha>.md). Alpha 0.2 with the affine damping (sessions 17-18): compression over n
 # 2000-20000, 3 seeds (n 2000 capped at 4/s, the grid's top); splitting over n 1000-10000, seeds 1 and 2. An alpha not in
-# it gets its frame's alpha 0.4 exponent (rate_exponent), and the rate's source says so.
+# it gets its frame's alpha 0.4 exponent (rate_exponent), and the rate's source says so; one above every alpha studied in
+# its frame gets a warning there (_size_rate), since the rate effect grows with alpha (session 17).
 QS_RATE_EXPONENT_DAMPING = {("affine", 0.2): {"compression": -0.293, "brazilian": -0.563}}
 QS_RATE_EXPONENT_BASE_DAMPING = 0.4  # the alpha of QS_RATE_EXPONENT_FRAME's studies
 RATE_BASIS_PRESET = "balanced"  # the rate a preset without one (lab) scales
@@ -397,10 +398,14 @@ def _size_rate(p, name):
     n = estimate_n(p)
     p.strain_rate = size_scaled_rate(pf["strain_rate"], pf["n"], n, p.test, p.damping_frame, p.damping)
     exponent, measured_at = rate_exponent(p.test, p.damping_frame, p.damping)
+    studied = max([QS_RATE_EXPONENT_BASE_DAMPING] + [a for (frame, a) in QS_RATE_EXPONENT_DAMPING if frame == p.damping_frame])
     p.strain_rate_source = (f"the {name} preset's {pf['strain_rate']:g}/s at n {pf['n']}"
                             + ("" if n <= pf["n"] else f" scaled to n {n} by (n/{pf['n']})^{exponent:g}"
                                + ("" if measured_at == p.damping else f", measured at damping {measured_at:g}"))
-                            + ("" if p.damping_frame == "absolute" else f" ({p.damping_frame} damping)"))
+                            + ("" if p.damping_frame == "absolute" else f" ({p.damping_frame} damping)")
+                            + ("" if p.damping <= studied else
+                               f"; damping {p.damping:g} is above every alpha whose rate effect was measured ({studied:g}), and the "
+                               "rate effect grows with alpha: this rate may be too fast to be quasi-static, give --strain-rate"))
 
 
 def _positive(p, names, allow_zero=False):

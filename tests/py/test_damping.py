@@ -374,7 +374,8 @@ def test_another_alpha_scales_a_larger_specimens_rate_by_its_own_exponent():
     """Alpha 0.2 with the affine damping has exponents of its own (QS_RATE_EXPONENT_DAMPING, its kept studies, session
     18): the balanced preset's 2/s at n 2000 with this damping (PRESET_FRAME), scaled to n 10000, is 2 x 5^-0.293 =
     1.248 /s (alpha 0.4: 0.785 /s); splitting's 1/s is 5^-0.563 = 0.4041 /s. An alpha without a study gets its frame's
-    alpha 0.4 exponent, and the rate's source says so: NewtonIntegrator's damping at 0.8, 1/s x 5^-0.598 = 0.382 /s."""
+    alpha 0.4 exponent, and the rate's source says so: NewtonIntegrator's damping at 0.8, 1/s x 5^-0.598 = 0.382 /s; an
+    alpha above every one studied is warned of there, since the rate effect grows with alpha (session 17's sweep)."""
     import json
     import os
 
@@ -386,6 +387,12 @@ def test_another_alpha_scales_a_larger_specimens_rate_by_its_own_exponent():
     assert P.resolve(test="brazilian", n=10000, damping_frame="affine", damping=0.2).strain_rate == 0.404
     q = P.resolve(test="compression", n=10000, damping=0.8)
     assert q.strain_rate == 0.382 and "^-0.598, measured at damping 0.4" in q.strain_rate_source
+    # above every alpha studied in its frame (0.4 here; 0.2 and 0.4 with the affine damping) the rate may be too fast,
+    # and the source says so even where the preset's rate is not scaled (n 2000 is the preset's own)
+    for kw in (dict(n=10000, damping=0.8), dict(n=2000, damping=0.5), dict(n=2000, damping=0.8, damping_frame="affine")):
+        assert "is above every alpha whose rate effect was measured (0.4)" in P.resolve(test="compression", **kw).strain_rate_source
+    for kw in (dict(n=2000, damping=0.4), dict(n=2000, damping=0.2), dict(n=10000, damping=0.2, damping_frame="affine")):
+        assert "above every alpha" not in P.resolve(test="compression", **kw).strain_rate_source
     assert P.rate_exponent("compression", "affine", 0.4) == (-0.581, 0.4)
     assert P.size_scaled_rate(2.0, 2000, 1000, "compression", "affine", 0.2) == 2.0  # a smaller specimen keeps the rate
     for test in P.TESTS:

@@ -123,3 +123,21 @@ def test_j2_matches_j1_counters():
     c2 = counters(law)
     for a, b in zip(c1, c2):
         assert abs(a - b) <= max(2, 0.02 * a)
+
+
+@pytest.mark.parametrize("distance", [1, 8, 1_000_000])
+def test_prefetch_changes_nothing(distance):
+    """prefetchDistance only asks the CPU to load memory ahead: the run, with its breaking bonds (interactions
+    erased, the container shrinking between steps), is the same to the last bit as without it (0), whatever
+    the distance, up to one far beyond the container's end."""
+    law = block()
+    law.prefetchDistance = 0
+    O.run(300, True)
+    ref, cref = state(), counters(law)
+    assert cref[0] > 0  # bonds broke on the way
+    O.reset()
+    law = block()
+    law.prefetchDistance = distance
+    O.run(300, True)
+    assert state() == ref
+    assert counters(law) == cref

@@ -84,6 +84,26 @@ def test_scaling_bench_exponents_of_hand_made_power_laws():
     assert exps[1]["ms_per_step"] == pytest.approx(exps[1]["wall_s"] - 1 / 3)
 
 
+def test_scaling_bench_table_only_reads_a_kept_benchmark_for_the_sizes_asked(tmp_path):
+    """--table-only: no runs; the exponents of the sizes in --n only. Two sizes whose wall times are 10 and 80 s at
+    1,000 and 4,000 spheres in 100 and 200 steps: wall log(8) / log(4) = 1.5, steps log(2) / log(4) = 0.5, time per
+    step 1.0 exactly; the third size, left out, would change them."""
+    import json
+    import subprocess
+    import sys
+
+    m = _bench_scaling()
+    runs = [{"n": n, "threads": 1, "n_particles": n, "steps": k, "wall_s": w, "fc_MPa": 30.0, "strain_rate": 1.0}
+            for n, k, w in ((1000, 100, 10.0), (4000, 200, 80.0), (8000, 300, 1000.0))]
+    kept = tmp_path / "kept.json"
+    kept.write_text(json.dumps({"runs": runs}))
+    out = subprocess.run([sys.executable, m.__file__, "--table-only", str(kept), "--n", "1000,4000"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert "-j1: wall ~ N^1.50 (steps N^0.50, time per step N^1.00)" in out.stdout and "| 8000 |" not in out.stdout
+    bad = subprocess.run([sys.executable, m.__file__, "--table-only", str(kept), "--n", "1000"], capture_output=True, text=True)
+    assert bad.returncode != 0 and "fewer than two sizes" in bad.stderr
+
+
 def test_a_larger_specimen_gets_the_preset_rate_scaled_by_the_measured_exponent():
     # balanced: 1/s at n 2000; at n 10000 1/s was +6.4 % on fc' against 0.125/s (bench/tradeoff/quasi_static.md), the
     # rule gives 5^-0.598 = exp(-0.598 ln 5) = 0.3820 /s; accurate (0.25/s at n 4000) at n 10000:

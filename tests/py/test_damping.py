@@ -373,7 +373,7 @@ def test_the_fast_starts_limit_with_the_affine_damping_lies_between_the_kept_run
 def test_another_alpha_scales_a_larger_specimens_rate_by_its_own_exponent():
     """Alpha 0.2 with the affine damping has exponents of its own (QS_RATE_EXPONENT_DAMPING, its kept studies, session
     18): the balanced preset's 2/s at n 2000 with this damping (PRESET_FRAME), scaled to n 10000, is 2 x 5^-0.293 =
-    1.248 /s (alpha 0.4: 0.785 /s); splitting's 1/s is 5^-0.563 = 0.4041 /s. An alpha without a study gets its frame's
+    1.248 /s (alpha 0.4: 0.785 /s); splitting's 1/s is 5^-0.571 = 0.3989 /s. An alpha without a study gets its frame's
     alpha 0.4 exponent, and the rate's source says so: NewtonIntegrator's damping at 0.8, 1/s x 5^-0.598 = 0.382 /s; an
     alpha above every one studied is warned of there, since the rate effect grows with alpha (session 17's sweep)."""
     import json
@@ -384,7 +384,7 @@ def test_another_alpha_scales_a_larger_specimens_rate_by_its_own_exponent():
     p = P.resolve(test="compression", n=10000, damping_frame="affine", damping=0.2)
     assert p.damping == 0.2 and p.strain_rate == 1.25
     assert "^-0.293 (affine damping)" in p.strain_rate_source and "measured at" not in p.strain_rate_source
-    assert P.resolve(test="brazilian", n=10000, damping_frame="affine", damping=0.2).strain_rate == 0.404
+    assert P.resolve(test="brazilian", n=10000, damping_frame="affine", damping=0.2).strain_rate == 0.399
     q = P.resolve(test="compression", n=10000, damping=0.8)
     assert q.strain_rate == 0.382 and "^-0.598, measured at damping 0.4" in q.strain_rate_source
     # above every alpha studied in its frame (0.4 here; 0.2 and 0.4 with the affine damping) the rate may be too fast,

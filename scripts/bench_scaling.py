@@ -122,8 +122,11 @@ def main():
                     "e.g. to leave out one whose rate the study capped), printed")
     a = ap.parse_args()
     if a.table_only:
-        with open(a.table_only) as f:
-            runs = json.load(f)["runs"]
+        try:
+            with open(a.table_only) as f:
+                runs = json.load(f)["runs"]
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            sys.exit(f"bench_scaling.py: error: --table-only {a.table_only}: not a kept benchmark's JSON ({e.__class__.__name__}: {e})")
         keep = None if a.n is None else {int(x) for x in a.n.split(",")}
         runs = [r for r in runs if keep is None or r["n"] in keep]
         if len({r["n"] for r in runs}) < 2:

@@ -102,6 +102,8 @@ def test_scaling_bench_table_only_reads_a_kept_benchmark_for_the_sizes_asked(tmp
     assert "-j1: wall ~ N^1.50 (steps N^0.50, time per step N^1.00)" in out.stdout and "| 8000 |" not in out.stdout
     bad = subprocess.run([sys.executable, m.__file__, "--table-only", str(kept), "--n", "1000"], capture_output=True, text=True)
     assert bad.returncode != 0 and "fewer than two sizes" in bad.stderr
+    gone = subprocess.run([sys.executable, m.__file__, "--table-only", str(tmp_path / "none.json")], capture_output=True, text=True)
+    assert gone.returncode != 0 and "not a kept benchmark's JSON (FileNotFoundError" in gone.stderr
 
 
 def test_a_larger_specimen_gets_the_preset_rate_scaled_by_the_measured_exponent():

@@ -11,7 +11,8 @@ bonding; the instruction count of those steps against N is docs/profile.md's ses
 `--timing [--n N] [--strain-rate R] [--steps K]` instead: YADE's own engine timers (O.timingEnabled, wall clock)
 over the whole loading of the scene, or its first K steps, printed as ms per step for each engine, e.g.
 `build/yade-concrete -j2 -n -x scripts/profile_step.py --timing --n 10000 --strain-rate 0.585`; `--damping-frame affine`:
-the scene with ConcreteAffineDamping, whose share of the step shows in the table.
+the scene with ConcreteAffineDamping, whose share of the step shows in the table; `--collide-after-bonding`: the
+collider run once more right after the scene is built, so that the loop carries no potential pairs of the bonding range.
 """
 import argparse
 import os
@@ -27,6 +28,8 @@ ap.add_argument("--n", type=int, default=2000)
 ap.add_argument("--strain-rate", type=float, default=None)
 ap.add_argument("--steps", type=int, default=None)
 ap.add_argument("--damping-frame", default="absolute", choices=DAMPING_FRAMES, help="Params.damping_frame (affine: ConcreteAffineDamping's share shows)")
+ap.add_argument("--collide-after-bonding", action="store_true",
+                help="one collider run right after the scene is built: it drops the potential pairs that the bonding range's bounds found")
 a = ap.parse_args(sys.argv[1:])
 if "yade" not in sys.modules:
     from yade_concrete import boot; boot.boot()
@@ -36,6 +39,8 @@ kw = {"strain_rate": a.strain_rate} if a.strain_rate else {}
 p = P.resolve(test="compression", n=a.n, plots=False, progress=False, calibration=P.PROVISIONAL_NAME, fast_start=1.0,
               damping_frame=a.damping_frame, **kw)  # the paper's law, as docs/profile.md
 t = scene.LabTest(p, out=None, verbose=False)
+if a.collide_after_bonding:
+    next(e for e in O.engines if isinstance(e, wrapper.InsertionSortCollider))()
 if a.direct:
     O.engines = [e for e in O.engines if e.label != "forceFlush"]
 if a.timing:
@@ -44,12 +49,12 @@ if a.timing:
     O.timingEnabled = True
     for e in O.engines:
         e.execTime = 0
-    i0, t0 = O.iter, time.time()
+    i0, t0, entries0 = O.iter, time.time(), len(O.interactions)
     scene.run(t, max_steps=a.steps)
     steps, wall = O.iter - i0, time.time() - t0
     ms = {e.label or e.__class__.__name__: e.execTime * 1e-6 / steps for e in O.engines}
     print(f"TIMING n {len(t.ids)} spheres, {steps} steps, {wall:.1f} s wall = {1e3 * wall / steps:.2f} ms per step; "
-          f"interactions at the end {len(O.interactions)} in the loop, {O.interactions.countReal()} real; "
+          f"interactions in the loop at the start {entries0}, at the end {len(O.interactions)} ({O.interactions.countReal()} real); "
           f"collider runs {next(e for e in O.engines if isinstance(e, wrapper.InsertionSortCollider)).numAction}")
     for k, v in ms.items():
         print(f"  {k:28s} {v:8.3f} ms per step ({100 * v * steps / 1e3 / wall:5.1f} %)")

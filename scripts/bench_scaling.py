@@ -1,7 +1,7 @@
 """Wall time of the C25 compression scene against particle count, at the quasi-static rate of each size (issue 7).
 
-/usr/bin/python3 scripts/bench_scaling.py [--n 1000,2000,4000,10000] [--threads 1,2] [--repeats 2] [--rates transit|measured|fitted]
-    [--fast-start F] [--damping-frame affine] [--damping A] [--out bench/scaling.json]
+/usr/bin/python3 scripts/bench_scaling.py [--n 1000,2000,4000,10000[,lab]] [--threads 1,2] [--repeats 2] [--rates transit|measured|fitted]
+    [--extrapolate] [--fast-start F] [--damping-frame affine] [--damping A] [--out bench/scaling.json]
 /usr/bin/python3 scripts/bench_scaling.py --table-only bench/scaling.json [--n 4000,10000,20000]   (no runs: a kept one's table)
 
 Each run is the user's command, `build/yade-concrete -jJ -n -x scripts/compression.py --calibration provisional
@@ -16,6 +16,10 @@ that a slow spell of the shared host hits all of them. The rate r(N):
   slowest's at that size, 0.125/s at 10,000-20,000 spheres; a factor-2 grid, so its exponent moves in jumps);
 - `fitted`: the same rule read off the fit of each size's rate effect (quasi_static.json's "fit_rate",
   tradeoff.qs_fit_rate: where the fitted fc' is 2 % above its value at the slowest rate), to 3 significant digits.
+`lab` in --n is the lab cylinder itself (the lab preset's 150 mm at R = 2 mm, ~95,000 spheres, run as `--diameter
+0.15`: the packing `--preset lab` grows); a size larger than every one its study measured has no measured rate:
+`--extrapolate` gives it the largest measured size's rate scaled by the study's exponent (params.size_scaled_rate, the
+rule a preset's rate follows to a larger specimen), and its runs say so ("rate_source").
 `--damping-frame affine` runs the scenes with the damping of the velocity fluctuation (Params.damping_frame,
 ConcreteAffineDamping) and takes `measured` / `fitted` rates from that study's quasi_static_affine.json
 (`scripts/tradeoff.py --quasi-static --damping-frame affine`); `--damping A` runs them at the damping alpha A and
@@ -39,7 +43,48 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, "py"))
 from yade_concrete.tradeoff import scaling_rate as rate  # noqa: E402  (rate0 at n 2000, scaled as n^(-1/3))
 from yade_concrete.output import run_summary, write_atomic  # noqa: E402
+from yade_concrete import params as P  # noqa: E402
 from yade_concrete.params import DAMPING_FRAMES  # noqa: E402
+
+LAB_DIAMETER = P.PRESETS["lab"]["compression"]["diameter"]
+LAB_N = P.estimate_n(P.resolve(preset="lab", test="compression", calibration="provisional"))  # `lab` in --n: its row's n
+
+
+def parse_sizes(text):
+    """--n: sphere counts and `lab` (LAB_N, the lab cylinder), as ints; a clear error for anything else."""
+    ns = []
+    for tok in text.split(","):
+        tok = tok.strip()
+        if tok == "lab":
+            ns.append(LAB_N)
+        elif tok.isdigit() and int(tok) > 0:
+            ns.append(int(tok))
+        else:
+            sys.exit(f"bench_scaling.py: error: --n {text}: {tok!r} is neither a sphere count nor 'lab'")
+    return ns
+
+
+def size_args(n):
+    """The scene's options for a size: the lab cylinder by its diameter (the lab preset's packing), else --n."""
+    return ["--diameter", str(LAB_DIAMETER)] if n == LAB_N else ["--n", str(n)]
+
+
+def study_rates(q, ns, extrapolate, frame="absolute", damping=None):
+    """{n: (rate, source)} from a study's {n: rate}: its own rate where it measured the size; with `extrapolate`, a size
+    beyond the largest it measured gets that size's rate scaled by the study's exponent (params.size_scaled_rate).
+    None where a size has no rate (the caller names it)."""
+    top = max(q)
+    alpha = P.QS_RATE_EXPONENT_BASE_DAMPING if damping is None else damping
+    out = {}
+    for n in ns:
+        if n in q:
+            out[n] = (q[n], "the study's rate at this size")
+        elif extrapolate and n > top:
+            e = P.rate_exponent("compression", frame, alpha)[0]
+            out[n] = (P.size_scaled_rate(q[top], top, n, "compression", frame, alpha), f"n {top}'s {q[top]}/s scaled by (n/{top})^{e}")
+        else:
+            out[n] = None
+    return out
 
 
 def rates_path(frame="absolute", damping=None):
@@ -58,16 +103,17 @@ def measured_rates(path=rates_path(), key="rate"):
         return {int(n): v[key] if key == "rate" else float(f"{v[key]:.3g}") for n, v in json.load(f).items() if v.get(key)}
 
 
-def run(n, threads, strain_rate, seed, fast_start=1.0, frame="absolute", damping=None):
+def run(n, threads, strain_rate, seed, fast_start=1.0, frame="absolute", damping=None, rate_source=None):
     with tempfile.TemporaryDirectory(prefix="bench-scaling-") as d:
         out = os.path.join(d, "run")
         cmd = [os.path.join(REPO, "build", "yade-concrete"), f"-j{threads}", "-n", "-x", os.path.join(REPO, "scripts", "compression.py"),
-               "--calibration", "provisional", "--n", str(n), "--seed", str(seed), "--strain-rate", str(strain_rate),
+               "--calibration", "provisional", *size_args(n), "--seed", str(seed), "--strain-rate", str(strain_rate),
                "--fast-start", str(fast_start), "--damping-frame", frame, "--no-plots",
                "--out", out] + ([] if damping is None else ["--damping", str(damping)])
         s = run_summary(cmd, out, REPO)
     return {k: s[k] for k in ("n_particles", "steps", "wall_s", "fc_MPa")} | dict(n=n, threads=threads, strain_rate=strain_rate, fast_start=fast_start,
-                                                                           fast_start_until=s.get("fast_start_until"), damping_frame=frame, damping=damping)
+                                                                           fast_start_until=s.get("fast_start_until"), damping_frame=frame, damping=damping,
+                                                                           **({} if rate_source is None else {"rate_source": rate_source}))
 
 
 def slope(xs, ys):
@@ -106,10 +152,12 @@ def table(rows, exps):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--n", default=None, help="the sizes (default 1000,2000,4000,10000; with --table-only: every size kept)")
+    ap.add_argument("--n", default=None, help="the sizes (default 1000,2000,4000,10000; lab: the lab cylinder; with --table-only: every size kept)")
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--rates", choices=("measured", "fitted", "transit"), default="transit", help="r(N): see above (default transit)")
+    ap.add_argument("--extrapolate", action="store_true", help="--rates measured / fitted: a size beyond the study's largest gets that "
+                    "size's rate scaled by the study's exponent (params.size_scaled_rate)")
     ap.add_argument("--rate0", type=float, default=1.0, help="--rates transit: the strain rate at n 2000 (default 1/s, the balanced preset)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--fast-start", type=float, default=1.0, help="the platens this many times faster until damage begins (default 1: a constant rate)")
@@ -127,28 +175,30 @@ def main():
                 runs = json.load(f)["runs"]
         except (OSError, ValueError, KeyError, TypeError) as e:
             sys.exit(f"bench_scaling.py: error: --table-only {a.table_only}: not a kept benchmark's JSON ({e.__class__.__name__}: {e})")
-        keep = None if a.n is None else {int(x) for x in a.n.split(",")}
+        keep = None if a.n is None else set(parse_sizes(a.n))
         runs = [r for r in runs if keep is None or r["n"] in keep]
         if len({r["n"] for r in runs}) < 2:
             sys.exit(f"bench_scaling.py: error: fewer than two sizes of {a.table_only} left (--n {a.n})")
         print(table(*summarize(runs)))
         return
     a.n = a.n or "1000,2000,4000,10000"
-    ns, js = [int(x) for x in a.n.split(",")], [int(x) for x in a.threads.split(",")]
+    ns, js = parse_sizes(a.n), [int(x) for x in a.threads.split(",")]
     if a.rates in ("measured", "fitted"):
         path = rates_path(a.damping_frame, a.damping)
         q = measured_rates(path, key="rate" if a.rates == "measured" else "fit_rate")
-        missing = [n for n in ns if n not in q]
+        got = study_rates(q, ns, a.extrapolate, a.damping_frame, a.damping)
+        missing = [n for n in ns if got[n] is None]
         if missing:
-            sys.exit(f"bench_scaling.py: error: no {a.rates} quasi-static rate for n {missing} in {os.path.relpath(path, REPO)} (scripts/tradeoff.py --quasi-static)")
-        rates = {n: q[n] for n in ns}
+            sys.exit(f"bench_scaling.py: error: no {a.rates} quasi-static rate for n {missing} in {os.path.relpath(path, REPO)} "
+                     f"(scripts/tradeoff.py --quasi-static{'' if a.extrapolate else '; --extrapolate for a size beyond its largest'})")
+        rates, sources = {n: got[n][0] for n in ns}, {n: got[n][1] for n in ns}
     else:
-        rates = {n: rate(n, a.rate0) for n in ns}
+        rates, sources = {n: rate(n, a.rate0) for n in ns}, {n: None for n in ns}
     runs = []
     for rep in range(a.repeats):
         for n in (ns if rep % 2 == 0 else ns[::-1]):
             for j in (js if (rep + ns.index(n)) % 2 == 0 else js[::-1]):
-                r = run(n, j, rates[n], a.seed, a.fast_start, a.damping_frame, a.damping)
+                r = run(n, j, rates[n], a.seed, a.fast_start, a.damping_frame, a.damping, sources[n])
                 runs.append(r)
                 print(f"repeat {rep + 1}: n {n} -j{j}: {r['n_particles']} spheres, {r['steps']} steps, {r['wall_s']:.1f} s", flush=True)
                 # written after every run: a stopped benchmark keeps the runs it made ("complete": false)

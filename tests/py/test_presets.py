@@ -237,6 +237,23 @@ def test_scaling_bench_measured_rates_missing_file_is_named(tmp_path):
     assert m.measured_rates(str(p), key="fit_rate") == {2000: 1.11}
 
 
+def test_scaling_bench_extrapolates_a_rate_only_beyond_the_study_and_says_so():
+    # --extrapolate: q = 1/s at n 2000, 0.5/s at n 16000; n 128000 = 8 x 16000 gets 0.5 x 8^e with alpha 0.2's affine
+    # exponent e = -0.293: 0.5 x 0.5438 = 0.272/s; a size inside the study's range that it did not measure gets none
+    m = _bench_scaling()
+    q = {2000: 1.0, 16000: 0.5}
+    got = m.study_rates(q, [2000, 4000, 128000], True, "affine", 0.2)
+    assert got[2000][0] == 1.0 and got[4000] is None
+    assert got[128000][0] == pytest.approx(0.272) and "n 16000's 0.5/s scaled" in got[128000][1]
+    assert m.study_rates(q, [128000], False, "affine", 0.2)[128000] is None
+    # `lab` is the 150 x 300 mm cylinder of R = 2 mm spheres: 5.30e-3 m^3 / 3.35e-8 m^3 = 158,000 sphere volumes, about
+    # 95,000 spheres at a solid fraction of 0.6; run by its diameter, so that it is the lab preset's packing
+    assert m.parse_sizes("2000,lab") == [2000, m.LAB_N] and 90000 < m.LAB_N < 100000
+    assert m.size_args(m.LAB_N) == ["--diameter", "0.15"] and m.size_args(2000) == ["--n", "2000"]
+    with pytest.raises(SystemExit, match="'labx' is neither a sphere count nor 'lab'"):
+        m.parse_sizes("2000,labx")
+
+
 def test_scaling_bench_keeps_its_runs_after_every_run(tmp_path):
     # a stopped benchmark keeps what it measured: the file written after two of four runs holds them, marked
     # incomplete, with the exponent of their own sizes (wall 1 s at n 1000, 16 s at n 8000: 8^(4/3) = 16)

@@ -39,8 +39,9 @@ kw = {"strain_rate": a.strain_rate} if a.strain_rate else {}
 p = P.resolve(test="compression", n=a.n, plots=False, progress=False, calibration=P.PROVISIONAL_NAME, fast_start=1.0,
               damping_frame=a.damping_frame, **kw)  # the paper's law, as docs/profile.md
 t = scene.LabTest(p, out=None, verbose=False)
+collider = next(e for e in O.engines if isinstance(e, wrapper.InsertionSortCollider))
 if a.collide_after_bonding:
-    next(e for e in O.engines if isinstance(e, wrapper.InsertionSortCollider))()
+    collider()
 if a.direct:
     O.engines = [e for e in O.engines if e.label != "forceFlush"]
 if a.timing:
@@ -55,7 +56,7 @@ if a.timing:
     ms = {e.label or e.__class__.__name__: e.execTime * 1e-6 / steps for e in O.engines}
     print(f"TIMING n {len(t.ids)} spheres, {steps} steps, {wall:.1f} s wall = {1e3 * wall / steps:.2f} ms per step; "
           f"interactions in the loop at the start {entries0}, at the end {len(O.interactions)} ({O.interactions.countReal()} real); "
-          f"collider runs {next(e for e in O.engines if isinstance(e, wrapper.InsertionSortCollider)).numAction}")
+          f"collider runs {collider.numAction}")
     for k, v in ms.items():
         print(f"  {k:28s} {v:8.3f} ms per step ({100 * v * steps / 1e3 / wall:5.1f} %)")
 else:

@@ -1,19 +1,21 @@
-"""Wall time of a calibrated grade's default commands, with its fast start and at a constant rate, side by side.
+"""Wall time of a calibrated grade's default commands against the same commands with other options, side by side.
 
 /usr/bin/python3 scripts/bench_default.py [--grade C25] [--tests brazilian] [--threads 1,2] [--repeats 3]
-    [--seed 1] [--out bench/default_C25.json]
+    [--seed 1] [--against '--fast-start 1'] [--out bench/default_C25.json]
 
 Each run is the user's command in a fresh process, `build/yade-concrete -jJ -n -x scripts/<test>.py --grade G --seed S
---no-plots`, once as it is (its fast start is the default's: params.CALIBRATED_FAST_START_TESTS) and once with
-`--fast-start 1` (a constant rate). Within a repeat the two and the thread counts alternate, so that a slow spell of
-the shared host hits both. The default tests are those whose default has a fast start (a calibrated grade compresses
-at a constant rate: both runs would be the same). The run's own `wall_s` (summary.json: the loading, without the packing) is taken, its
-median over the repeats, and the ratio constant / default of the medians. The JSON is written after every run
-("complete": false until the last one).
+--no-plots`, once as it is (its fast start is the default's: params.CALIBRATED_FAST_START_TESTS) and once with the
+options of --against: by default `--fast-start 1` (a constant rate); `--against '--damping-frame affine --damping 0.2'`
+times the grade calibrated at that damping (calibration/affine_damping0.2/). Within a repeat the two and the thread
+counts alternate, so that a slow spell of the shared host hits both. The default tests are those whose default has a
+fast start (against a constant rate; a calibrated grade compresses at a constant rate: both runs would be the same).
+The run's own `wall_s` (summary.json: the loading, without the packing) is taken, its median over the repeats, and the
+ratio against / default of the medians. The JSON is written after every run ("complete": false until the last one).
 """
 import argparse
 import json
 import os
+import shlex
 import statistics
 import sys
 import tempfile
@@ -25,13 +27,13 @@ from yade_concrete.output import run_summary, write_atomic  # noqa: E402
 KEY = {"compression": "fc_MPa", "brazilian": "ft_MPa"}
 
 
-def run(test, grade, threads, seed, constant):
+def run(test, grade, threads, seed, against):
     with tempfile.TemporaryDirectory(prefix="bench-default-") as d:
         out = os.path.join(d, "run")
         cmd = [os.path.join(REPO, "build", "yade-concrete"), f"-j{threads}", "-n", "-x", os.path.join(REPO, "scripts", f"{test}.py"),
-               "--grade", grade, "--seed", str(seed), "--no-plots", "--out", out] + (["--fast-start", "1"] if constant else [])
+               "--grade", grade, "--seed", str(seed), "--no-plots", "--out", out] + list(against or [])
         s = run_summary(cmd, out, REPO)
-    return dict(test=test, threads=threads, constant=constant, steps=s["steps"], wall_s=s["wall_s"], strength=s[KEY[test]],
+    return dict(test=test, threads=threads, against=bool(against), steps=s["steps"], wall_s=s["wall_s"], strength=s[KEY[test]],
                 fast_start=s.get("fast_start", 1.0), n_particles=s["n_particles"])
 
 
@@ -40,13 +42,13 @@ def summarize(runs):
     for test in sorted({r["test"] for r in runs}):
         for j in sorted({r["threads"] for r in runs}):
             row = dict(test=test, threads=j)
-            for name, constant in (("default", False), ("constant", True)):
-                rs = [r for r in runs if r["test"] == test and r["threads"] == j and r["constant"] == constant]
+            for name, against in (("default", False), ("against", True)):
+                rs = [r for r in runs if r["test"] == test and r["threads"] == j and r["against"] == against]
                 if rs:
                     row[name] = dict(wall_s=statistics.median(r["wall_s"] for r in rs), walls=[round(r["wall_s"], 2) for r in rs],
                                      steps=rs[0]["steps"], strength=rs[0]["strength"], fast_start=rs[0]["fast_start"])
-            if "default" in row and "constant" in row:
-                row["ratio"] = row["constant"]["wall_s"] / row["default"]["wall_s"]
+            if "default" in row and "against" in row:
+                row["ratio"] = row["against"]["wall_s"] / row["default"]["wall_s"]
             rows.append(row)
     return rows
 
@@ -58,6 +60,7 @@ def main():
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--against", default="--fast-start 1", help="the options of the other command (default '--fast-start 1': a constant rate)")
     ap.add_argument("--out", default=None, help="default bench/default_<grade>.json")
     a = ap.parse_args()
     from yade_concrete import params as P
@@ -67,21 +70,24 @@ def main():
     if bad:
         sys.exit(f"bench_default.py: error: --tests {','.join(bad)}: not a test (known: {', '.join(KEY)})")
     out = a.out or os.path.join(REPO, "bench", f"default_{a.grade}.json")
+    against = shlex.split(a.against)
+    if not against:
+        sys.exit("bench_default.py: error: --against is empty: give the options of the other command, e.g. '--fast-start 1'")
     runs, total = [], a.repeats * len(tests) * len(js) * 2
     for rep in range(a.repeats):
         for test in tests:
             for j in (js if rep % 2 == 0 else js[::-1]):
-                for constant in ((False, True) if (rep + js.index(j)) % 2 == 0 else (True, False)):
-                    r = run(test, a.grade, j, a.seed, constant)
+                for other in ((False, True) if (rep + js.index(j)) % 2 == 0 else (True, False)):
+                    r = run(test, a.grade, j, a.seed, against if other else None)
                     runs.append(r)
-                    print(f"repeat {rep + 1}: {test} -j{j} {'constant' if constant else 'default'} (fast start {r['fast_start']:g}): "
+                    print(f"repeat {rep + 1}: {test} -j{j} {a.against if other else 'default'} (fast start {r['fast_start']:g}): "
                           f"{r['steps']} steps, {r['wall_s']:.1f} s, {r['strength']:.3f} MPa", flush=True)
                     write_atomic(out, json.dumps({"command": " ".join(["scripts/bench_default.py"] + sys.argv[1:]), "grade": a.grade, "seed": a.seed,
-                                                  "complete": len(runs) == total, "runs": runs, "rows": summarize(runs)}, indent=1))
+                                                  "against": a.against, "complete": len(runs) == total, "runs": runs, "rows": summarize(runs)}, indent=1))
     for r in summarize(runs):
-        d, c = r.get("default"), r.get("constant")
-        print(f"{r['test']} -j{r['threads']}: default (fast start {d['fast_start']:g}) {d['wall_s']:.1f} s, {d['steps']} steps; "
-              f"constant {c['wall_s']:.1f} s, {c['steps']} steps; {r['ratio']:.2f}x")
+        d, c = r.get("default"), r.get("against")
+        print(f"{r['test']} -j{r['threads']}: default (fast start {d['fast_start']:g}) {d['wall_s']:.1f} s, {d['steps']} steps, {d['strength']:.3f} MPa; "
+              f"{a.against} (fast start {c['fast_start']:g}) {c['wall_s']:.1f} s, {c['steps']} steps, {c['strength']:.3f} MPa; {r['ratio']:.2f}x")
 
 
 if __name__ == "__main__":

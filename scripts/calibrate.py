@@ -35,9 +35,17 @@ def main():
     ap.add_argument("--platen-friction", type=float, default=None, metavar="DEG",
                     help="with --validate: compression platens of this friction (e.g. 0, frictionless; default 30 as calibrated): "
                          "writes 'validation_platen_friction_DEG' (and its .md) instead of 'validation'")
+    ap.add_argument("--predict", default=None, metavar="FOLDER0,FOLDER1",
+                    help="with --shape: print each grade's set for a changed model (e.g. another damping) predicted from two measurements, "
+                         "FOLDER0/<grade>.json and FOLDER1/<grade>.json (or FOLDER/<grade>/<grade>.json; the changed model at calibration/<grade>.json's material, two "
+                         "values of --shape, the same few seeds; calibrate.predict_set), and the command that runs it on the grade's seeds; "
+                         "runs nothing")
     ap.add_argument("--E-target-GPa", type=float, default=None, help="override ACI 318's 4700 sqrt(fc') MPa (all grades)")
     ap.add_argument("--out", default=None, help="folder of the <grade>.json results (default calibration/, where --grade loads them)")
     a = ap.parse_args()
+    # one OpenMP thread per run unless asked otherwise: a run at -j2 sums forces in a varying order and is not repeated
+    # bit for bit, while a kept run (calibration/runs/) is the user's -j1 command of its fields, bit for bit
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
     from yade_concrete import boot
 
     boot.boot()
@@ -52,6 +60,29 @@ def main():
             raise ValueError
     except ValueError:
         sys.exit(f"calibrate.py: error: --model must be a JSON object of Params fields, got {a.model!r}")
+    if a.predict:
+        folders = a.predict.split(",")
+        if len(folders) != 2 or not a.shape:
+            sys.exit("calibrate.py: error: --predict takes two folders, FOLDER0,FOLDER1, and goes with --shape (the field they differ in)")
+        for g in a.grades.split(","):
+            try:
+                # FOLDER/<grade>.json, or FOLDER/<grade>/<grade>.json (a calibration run per grade with --out FOLDER/<grade>)
+                base, at0, at1 = (json.load(open(next((f for f in (os.path.join(d, f"{g}.json"), os.path.join(d, g, f"{g}.json")) if os.path.isfile(f)),
+                                                      os.path.join(d, f"{g}.json")))) for d in (C.CAL_DIR, *folders))
+                r = C.predict_set(base, at0, at1, a.shape)
+            except (OSError, ValueError, KeyError) as e:
+                sys.exit(f"calibrate.py: error: --predict {g}: {e}")
+            model = json.dumps(dict(at0["model"], **{a.shape: round(r["shape"], 4)}))
+            # never calibration/<grade>.json itself: a model at another damping goes to that damping's folder
+            frame, alpha = at0["model"].get("damping_frame"), at0["model"].get("damping")
+            out = os.path.relpath(P.damping_calibration_dir(frame or P.Params.damping_frame, P.Params.damping if alpha is None else alpha)
+                                  if frame or alpha is not None else os.path.join(C.CAL_DIR, "predicted"), os.getcwd())
+            pr = r["predicted"]
+            print(f"{g}: {a.shape} {r['shape']:.4f}, young {r['young']:.6g}, T {r['tensile_strength']:.1f} (predicted over seeds "
+                  f"{base['resolution']['seeds'][0]}-{base['resolution']['seeds'][-1]}: fc' {pr['fc']:.2f}, ft {pr['ft']:.3f}, E {pr['E']:.2f}):\n"
+                  f"  /usr/bin/python3 scripts/calibrate.py --grades {g} --n {base['resolution']['n']} --seeds {','.join(map(str, base['resolution']['seeds']))} "
+                  f"--young0 {r['young']:.6g} --tensile0 {r['tensile_strength']:.1f} --model '{model}' --out {os.path.join(out, g)}", flush=True)
+        return
     if (a.shape is None) != (a.bracket is None):
         sys.exit("calibrate.py: error: --shape and --bracket go together")
     setup = C.Setup(n=a.n, seeds=tuple(int(s) for s in a.seeds.split(",")), model=model, shape=a.shape,

@@ -73,6 +73,7 @@ def run_one(fields, runs_dir):
     if fields.get("fast_start", 1.0) > 1:  # where it ended
         res.update({k: s.get(k) for k in ("fast_start_end_strain", "fast_start_strain_per_transit")})
     res["wall_total_s"] = time.time() - t0
+    res["threads"] = __import__("yade").O.numThreads  # scripts/calibrate.py runs one (OMP_NUM_THREADS=1 unless set)
     output.write_json(path, {"fields": fields, "result": res})
     return res
 
@@ -98,12 +99,18 @@ class Setup:
 
     def fields(self, test, seed, young, tensile, shape_value=None):
         # the loading of the balanced preset, pinned in the fields (and so in the run keys of calibration/runs/), its
-        # rate scaled to n as a run of the calibrated grade at n will be (params.size_scaled_rate; n 2000: unchanged)
-        pf = P.preset_fields("balanced", test)
+        # rate scaled to n as a run of the calibrated grade at n will be (params.size_scaled_rate; n 2000: unchanged).
+        # A model with its own damping (damping_frame, damping) gets that frame's balanced preset (params.PRESET_FRAME),
+        # the loading a run of the grade at that damping gets; the model's fields win over the preset's
+        frame = self.model.get("damping_frame", P.Params.damping_frame)
+        alpha = self.model.get("damping", P.Params.damping)
+        pf = P.preset_fields("balanced", test, frame)
         loading = {k: v for k, v in pf.items() if k != "n" and k not in P.FAST_START_FIELDS}  # at a constant rate (run_one)
-        loading["strain_rate"] = P.size_scaled_rate(pf["strain_rate"], pf["n"], self.n, test)
+        loading["strain_rate"] = P.size_scaled_rate(pf["strain_rate"], pf["n"], self.n, test, frame, alpha)
         f = dict(test=test, grade="C25", n=self.n, seed=seed, young=young, tensile_strength=tensile,
-                 cohesion=self.cohesion_over_tensile * tensile, **loading, **P.for_test(self.model, test))
+                 cohesion=self.cohesion_over_tensile * tensile)
+        f.update(loading)
+        f.update(P.for_test(self.model, test))
         if self.shape:
             f[self.shape] = shape_value
         if self.platen_friction is not None and test == "compression":
@@ -166,6 +173,42 @@ def scale_material(young0, tensile0, E0, fc0, ft0, E_target, fc_target, ft_targe
     a, b = fc0 / tensile0, ft0 / tensile0
     tensile = (a / fc_target + b / ft_target) / (a**2 / fc_target**2 + b**2 / ft_target**2)
     return young0 * E_target / E0, tensile
+
+
+def predict_set(base, at0, at1, shape):
+    """A grade's set predicted for a changed model (e.g. another damping) from two short measurements, without a solve.
+
+    base: the grade's calibration (a <grade>.json) on many seeds; at0, at1: the changed model at base's material and at
+    two values of the shape parameter `shape`, each on a few of base's seeds (their <grade>.json). The fc'/ft of the
+    few seeds' means is interpolated linearly in the shape to the target, corrected to all of base's seeds by base's
+    own ratio (all seeds / the few, same packings); the strengths and E are interpolated there, T follows by
+    scale_material's least squares and Ec by E. Returns {shape, young, tensile_strength, predicted: {fc, ft, E} at the
+    new set}."""
+    seeds = at0["resolution"]["seeds"]
+    if at1["resolution"]["seeds"] != seeds or not set(seeds) <= set(base["resolution"]["seeds"]):
+        raise ValueError(f"predict_set: both measurements need the same seeds, all among the base's: {seeds}, {at1['resolution']['seeds']}")
+    if at0["material"] != at1["material"] or at0["material"]["young"] != base["material"]["young"] \
+            or at0["material"]["tensile_strength"] != base["material"]["tensile_strength"]:
+        raise ValueError("predict_set: both measurements need the base's material (only the shape and the model's options differ)")
+    idx = [base["resolution"]["seeds"].index(x) for x in seeds]
+
+    def few(d, k, from_base=False):
+        v = d["per_seed"][k]
+        return statistics.mean([v[i] for i in idx] if from_base else v)
+
+    corr = {k: base["achieved"][k] / few(base, k, True) for k in ("fc", "ft", "E")}
+    x0, x1 = at0["model"][shape], at1["model"][shape]
+    r0, r1 = few(at0, "fc") / few(at0, "ft"), few(at1, "fc") / few(at1, "ft")
+    if x0 == x1 or r0 == r1:
+        raise ValueError(f"predict_set: the two measurements need different {shape} and fc'/ft, got {x0}, {x1} and {r0}, {r1}")
+    tg = base["target"]
+    w = (tg["fc_over_ft"] * corr["ft"] / corr["fc"] - r0) / (r1 - r0)
+    pred = {k: ((1 - w) * few(at0, k) + w * few(at1, k)) * corr[k] for k in ("fc", "ft", "E")}
+    young, tensile = scale_material(base["material"]["young"], base["material"]["tensile_strength"], pred["E"], pred["fc"], pred["ft"],
+                                    tg["E_GPa"], tg["fc_MPa"], tg["ft_MPa"])
+    k = tensile / base["material"]["tensile_strength"]
+    return {"shape": x0 + w * (x1 - x0), "young": young, "tensile_strength": tensile,
+            "predicted": {"fc": pred["fc"] * k, "ft": pred["ft"] * k, "E": pred["E"] * young / base["material"]["young"]}}
 
 
 def _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket):

@@ -18,7 +18,8 @@ def parser(test):
     ap.add_argument("--law", default="concrete", help="concrete (ours, default), cohfrict or cpm")
     ap.add_argument("--calibration", default=None, metavar="FOLDER",
                     help="take the grade's material and model from FOLDER/<grade>.json (default: calibration/<grade>.json if it exists, "
-                         "else the provisional set), e.g. calibration/attempt-confinement-n2000; 'provisional': the provisional set of params.py")
+                         "else the provisional set; at --damping-frame F --damping A, calibration/F_dampingA/<grade>.json if it exists), "
+                         "e.g. calibration/attempt-confinement-n2000; 'provisional': the provisional set of params.py")
     ap.add_argument("--preset", default=None, help="speed against accuracy: fast, balanced (the default) or accurate (bench/README.md); lab: the real 150 mm cylinder")
     ap.add_argument("--out", default=None, help="run folder (default runs/<test>-<grade>-<law>-n<N>-s<seed>-<time>)")
     ap.add_argument("--vtk", type=int, default=0, help="VTKRecorder period in steps (0: no VTK)")
@@ -88,6 +89,8 @@ def main(test, argv=None):
         print(f"{test}.py: error: {e}", file=sys.stderr)
         sys.exit(2)
     p.out = out
+    if p.calibration_note:
+        print(f"[yade-concrete] note: {p.calibration_note}", flush=True)
     if mpi_workers and p.fast_start_source is not None:  # a preset's fast start: --mpi runs at a constant rate (mpi.refuse)
         print(f"[yade-concrete] --mpi: a constant rate, without {p.fast_start_source}'s fast start {p.fast_start:g}", flush=True)
         p.fast_start, p.fast_start_source = 1.0, None

@@ -292,6 +292,7 @@ class Params:
     progress: bool = True
     calibration: str = None  # folder of <grade>.json calibrations (None: calibration/ of the repository; PROVISIONAL_NAME: none, the provisional set)
     calibrated: bool = False  # set when <calibration>/<grade>.json supplied the material
+    calibration_note: str = None  # set by resolve when the run's damping is not the one the grade was calibrated at
 
     def as_dict(self):
         return dataclasses.asdict(self)
@@ -310,6 +311,27 @@ class ParamError(ValueError):
 
 
 PROVISIONAL_NAME = "provisional"  # calibration="provisional" (--calibration provisional): the PROVISIONAL set, no calibration
+
+
+def damping_calibration_dir(frame, damping):
+    """calibration/<frame>_damping<alpha>/: the grades calibrated at that damping (their model holds damping_frame and
+    damping; scripts/calibrate.py --model). A run of a grade at that damping, without --calibration, loads them."""
+    return os.path.join(calibration_dir(), f"{frame}_damping{damping:g}")
+
+
+def calibrated_dampings(grade):
+    """[(frame, alpha)] the grade has a calibration at: Params' default damping (calibration/<grade>.json), then the
+    damping_calibration_dir folders that hold <grade>.json."""
+    out = [(Params.damping_frame, Params.damping)] if os.path.isfile(os.path.join(calibration_dir(), f"{grade}.json")) else []
+    for frame in DAMPING_FRAMES:
+        d = calibration_dir()
+        for name in sorted(os.listdir(d)) if os.path.isdir(d) else []:
+            if name.startswith(frame + "_damping") and os.path.isfile(os.path.join(d, name, f"{grade}.json")):
+                try:
+                    out.append((frame, float(name[len(frame + "_damping"):])))
+                except ValueError:
+                    pass
+    return out
 
 
 def _calibration(grade, folder=None):
@@ -344,8 +366,19 @@ def resolve(**kw):
     test = kw.get("test") or Params.test
     if test not in TESTS:
         raise ParamError(f"unknown test {test!r}; known: {', '.join(TESTS)}")
-    # an explicit preset overrides the calibration's resolution; the default one fills only what nothing else set
+    # a grade run at a damping it was calibrated at (damping_calibration_dir) loads that calibration
+    grade, law = kw.get("grade") or Params.grade, kw.get("law") or Params.law
     frame = kw.get("damping_frame") or Params.damping_frame
+    alpha = Params.damping if kw.get("damping") is None else kw["damping"]
+    if (kw.get("calibration") is None and law == "concrete" and grade in GRADES and isinstance(alpha, (int, float))
+            and (frame, alpha) != (Params.damping_frame, Params.damping)
+            and os.path.isfile(os.path.join(damping_calibration_dir(frame, alpha), f"{grade}.json"))):
+        kw["calibration"] = damping_calibration_dir(frame, alpha)
+    # a calibration whose model holds a damping runs at it, with that frame's presets
+    cal = _calibration(grade, kw.get("calibration")) if grade in GRADES and law == "concrete" else None
+    cal_model = for_test(cal["model"], test) if cal else {}
+    frame = kw.get("damping_frame") or cal_model.get("damping_frame") or Params.damping_frame
+    # an explicit preset overrides the calibration's resolution; the default one fills only what nothing else set
     soft = preset_fields(DEFAULT_PRESET, test, frame) if preset is None else {}
     if preset is not None:
         base.update(preset_fields(preset, test, frame))
@@ -374,8 +407,14 @@ def resolve(**kw):
         if getattr(p, k) is None:
             setattr(p, k, v)
     for k, v in soft.items():
-        if k not in base and not (k == "n" and (p.n is not None or p.diameter is not None)):
+        if k not in base and not (k in cal_model and p.law == "concrete") and not (k == "n" and (p.n is not None or p.diameter is not None)):
             setattr(p, k, v)
+    if cal and p.law == "concrete":
+        at = (cal["model"].get("damping_frame", Params.damping_frame), cal["model"].get("damping", Params.damping))
+        if (p.damping_frame, p.damping) != at:
+            known = ", ".join(f"{f} {a:g}" for f, a in calibrated_dampings(p.grade))
+            p.calibration_note = (f"{p.grade} was calibrated at {at[0]} damping {at[1]:g}, not at {p.damping_frame} {p.damping:g}: its fc' and ft "
+                                  f"may differ from the lab's by a few % (the grade's calibrated dampings: {known})")
     if p.aspect is None:
         p.aspect = 2.0 if p.test == "compression" else 0.5
     if p.strain_limit is None:
@@ -384,7 +423,10 @@ def resolve(**kw):
     if kw.get("strain_rate") is None and not (cal and "strain_rate" in cal["model"]):
         _size_rate(p, preset or DEFAULT_PRESET)
     if kw.get("fast_start") is None:
-        if cal and p.test not in CALIBRATED_FAST_START_TESTS:  # as it was calibrated: at a constant rate (calibrate.run_one)
+        # as it was calibrated: at a constant rate (calibrate.run_one). A grade calibrated at another damping (its model
+        # holds one) starts fast in no test: at alpha 0.2 affine the fast start 8 took 3.4 % +- 1.5 % off C25's ft
+        # (seeds 1-10, session 21), where CALIBRATED_FAST_START_TESTS was chosen at the default damping
+        if cal and (p.test not in CALIBRATED_FAST_START_TESTS or cal_model.get("damping_frame") or "damping" in cal_model):
             p.fast_start = 1.0
         elif p.fast_start != 1:
             p.fast_start_source = f"the {preset or DEFAULT_PRESET} preset"

@@ -206,3 +206,97 @@ def test_kept_run_finds_the_calibrations_runs_and_names_the_command_for_a_missin
         assert C.kept_run(r, "brazilian", s)["ft_MPa"] == r["per_seed"]["ft"][i]
     with pytest.raises(LookupError, match=r"seed 999 --platen-friction 0: .*calibrate.py --grades C25 --validate 999 --platen-friction 0"):
         C.kept_run(r, "compression", 999, platen_friction=0.0)
+
+
+def test_a_grade_calibrated_at_another_damping_loads_at_that_damping(tmp_path, monkeypatch):
+    """calibration/<frame>_damping<alpha>/<grade>.json (a model holding damping_frame and damping): a run of the grade
+    at that damping loads it; --calibration FOLDER alone runs at its damping, with that frame's balanced preset
+    (affine, n 2000: compression 2/s, splitting 1/s, both at a constant rate as calibrated); at a
+    damping the grade has no calibration for, the default one loads with a note naming the calibrated dampings."""
+    import json
+
+    monkeypatch.setattr(P, "calibration_dir", lambda: str(tmp_path))
+    mat = {"young": 26e9, "tensile_strength": 3.8e6, "cohesion": 3.8e6}
+    (tmp_path / "C25.json").write_text(json.dumps({"material": mat, "model": {"weibull_modulus": 1.0}, "resolution": {"n": 2000}}))
+    folder = tmp_path / "affine_damping0.2"
+    folder.mkdir()
+    (folder / "C25.json").write_text(json.dumps({"material": dict(mat, young=25e9), "resolution": {"n": 2000},
+                                                 "model": {"weibull_modulus": 1.0, "damping_frame": "affine", "damping": 0.2}}))
+    for kw in ({"damping_frame": "affine", "damping": 0.2}, {"calibration": str(folder)}):
+        c, b = (P.resolve(test=t, **kw) for t in ("compression", "brazilian"))
+        for p in (c, b):
+            assert p.calibrated and p.young == 25e9 and (p.damping_frame, p.damping) == ("affine", 0.2)
+            assert p.calibration == str(folder) and p.calibration_note is None
+        assert (c.strain_rate, c.fast_start) == (2.0, 1.0) and (b.strain_rate, b.fast_start) == (1.0, 1.0)
+    # the default calibration's splitting test keeps its fast start (CALIBRATED_FAST_START_TESTS)
+    assert P.resolve(test="brazilian").fast_start == 8.0
+    other = P.resolve(test="compression", damping_frame="affine", damping=0.3)
+    assert other.young == 26e9 and "calibrated at absolute damping 0.4, not at affine 0.3" in other.calibration_note
+    assert "calibrated dampings: absolute 0.4, affine 0.2" in other.calibration_note
+    assert P.resolve(test="compression").calibration_note is None
+    q = P.resolve(test="compression", damping_frame="affine", damping=0.2, calibration="provisional")
+    assert not q.calibrated and q.calibration_note is None
+    # an explicit damping wins over the calibration's, and is noted
+    r = P.resolve(test="compression", calibration=str(folder), damping=0.4)
+    assert r.damping == 0.4 and r.damping_frame == "affine" and "not at affine 0.4" in r.calibration_note
+
+
+def test_a_calibration_at_another_damping_loads_with_that_dampings_preset():
+    """Setup.fields of a model holding a damping: that frame's balanced preset (affine: compression 2/s, splitting 1/s,
+    README), the model's alpha in place of the preset's 0.4, at a constant rate; without one, the fields are as before."""
+    s = C.Setup(model={"end_cap": 2.0, "damping_frame": "affine", "damping": 0.2})
+    c, b = s.fields("compression", 1, 27e9, 3.8e6), s.fields("brazilian", 1, 27e9, 3.8e6)
+    assert (c["strain_rate"], c["damping"], c["damping_frame"], c["end_cap"]) == (2.0, 0.2, "affine", 2.0)
+    assert (b["strain_rate"], b["damping"], b["damping_frame"]) == (1.0, 0.2, "affine") and "end_cap" not in b
+    assert not any(k in c or k in b for k in P.FAST_START_FIELDS)
+    assert C.Setup(model={"end_cap": 2.0}).fields("compression", 1, 27e9, 3.8e6)["damping"] == 0.4
+
+
+def test_predict_set_interpolates_the_shape_and_scales_to_all_the_seeds():
+    """By hand: the base (seeds 1-4) has fc' 32, 32, 25.6, 25.6 and ft 4/3, 4/3, 16/15, 16/15, so all its seeds' means
+    are 0.9 of seeds 1-2's (28.8 / 32 and 1.2 / (4/3)). The changed model on seeds 1-2: shape 1.0 gives fc'/ft 21/1 and
+    shape 1.1 gives 27/1; the target 28.8/1.2 = 24 lies half way (the 0.9 cancels in the ratio): shape 1.05, fc' 24 and
+    ft 1 there, 21.6 and 0.9 over all seeds. T = 3 MPa x 28.8/21.6 = 4 MPa hits both targets; E (25 and 24 -> 24.5)
+    gives Ec = 24.5 GPa x 25/24.5 = 25 GPa."""
+    mat = {"young": 24.5e9, "tensile_strength": 3e6}
+    base = {"resolution": {"seeds": [1, 2, 3, 4]}, "material": mat,
+            "per_seed": {"fc": [32, 32, 25.6, 25.6], "ft": [4 / 3, 4 / 3, 16 / 15, 16 / 15], "E": [25.0] * 4},
+            "achieved": {"fc": 28.8, "ft": 1.2, "E": 25.0}, "target": {"fc_MPa": 28.8, "ft_MPa": 1.2, "E_GPa": 25.0, "fc_over_ft": 24.0}}
+    at0 = {"resolution": {"seeds": [1, 2]}, "material": mat, "model": {"confinement_factor": 1.0},
+           "per_seed": {"fc": [20, 22], "ft": [1.0, 1.0], "E": [25.0, 25.0]}}
+    at1 = {"resolution": {"seeds": [1, 2]}, "material": mat, "model": {"confinement_factor": 1.1},
+           "per_seed": {"fc": [26, 28], "ft": [1.0, 1.0], "E": [24.0, 24.0]}}
+    r = C.predict_set(base, at0, at1, "confinement_factor")
+    assert r["shape"] == pytest.approx(1.05, rel=1e-12)
+    assert r["tensile_strength"] == pytest.approx(4e6, rel=1e-12) and r["young"] == pytest.approx(25e9, rel=1e-12)
+    assert r["predicted"]["fc"] == pytest.approx(28.8, rel=1e-12) and r["predicted"]["ft"] == pytest.approx(1.2, rel=1e-12)
+    with pytest.raises(ValueError, match="same seeds"):
+        C.predict_set(base, at0, dict(at1, resolution={"seeds": [1, 5]}), "confinement_factor")
+    with pytest.raises(ValueError, match="different confinement_factor"):
+        C.predict_set(base, at0, dict(at1, model={"confinement_factor": 1.0}), "confinement_factor")
+
+
+@pytest.mark.parametrize("grade", ["C20", "C25", "C30"])
+def test_the_grades_at_alpha_0_2_affine_load_by_their_damping_and_find_their_runs(grade, monkeypatch):
+    """calibration/affine_damping0.2/<grade>.json: its targets are the lab table, its model holds that damping, and
+    `--grade G --damping-frame affine --damping 0.2` loads its material and model at the affine balanced preset's 2/s
+    (compression, a constant rate) and 1/s (splitting). Its runs are found again in calibration/runs/ (no simulation):
+    validate() on its own seeds gives back its per-seed values."""
+    import json
+    import os
+
+    from yade_concrete import scene
+
+    folder = P.damping_calibration_dir("affine", 0.2)
+    with open(os.path.join(folder, f"{grade}.json")) as f:
+        cal = json.load(f)
+    assert cal["target"]["fc_MPa"] == P.LAB[grade]["fc_MPa"] and cal["target"]["ft_MPa"] == P.LAB[grade]["ft_MPa"]
+    assert (cal["model"]["damping_frame"], cal["model"]["damping"]) == ("affine", 0.2)
+    for test, rate in (("compression", 2.0), ("brazilian", 1.0)):
+        p = P.resolve(test=test, grade=grade, damping_frame="affine", damping=0.2)
+        assert p.calibrated and p.calibration == folder and p.calibration_note is None and p.fast_start == 1.0
+        assert (p.young, p.tensile_strength) == (cal["material"]["young"], cal["material"]["tensile_strength"])
+        assert p.confinement_factor == cal["model"]["confinement_factor"] and p.strain_rate == rate
+    monkeypatch.setattr(scene, "build", lambda *a, **k: pytest.fail("validate() started a simulation"))
+    v = C.validate(cal, cal["resolution"]["seeds"])
+    assert v["per_seed"] == cal["per_seed"]

@@ -269,3 +269,23 @@ def test_scaling_bench_keeps_its_runs_after_every_run(tmp_path):
     assert d["complete"] is False and len(d["runs"]) == 2
     assert d["exponents"]["1"]["wall_s"] == pytest.approx(4 / 3)
     assert not (tmp_path / "scaling.json.tmp").exists()
+
+
+def test_default_bench_compares_the_default_command_against_other_options():
+    # bench_default's row: the medians of each command's wall times (3, 5, 4 s -> 4 s; 2, 2, 3 s -> 2 s) and their ratio
+    # against / default = 0.5; an empty --against is refused before any run
+    import importlib.util
+    import os
+    import subprocess
+
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "bench_default.py")
+    spec = importlib.util.spec_from_file_location("bench_default", path)
+    m = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(m)
+    runs = [dict(test="compression", threads=1, against=ag, steps=s, wall_s=w, strength=29.0, fast_start=1.0)
+            for ag, s, ws in ((False, 6000, (3.0, 5.0, 4.0)), (True, 2600, (2.0, 2.0, 3.0))) for w in ws]
+    (row,) = m.summarize(runs)
+    assert row["default"]["wall_s"] == 4.0 and row["against"]["wall_s"] == 2.0 and row["ratio"] == 0.5
+    assert (row["default"]["steps"], row["against"]["steps"]) == (6000, 2600)
+    r = subprocess.run(["/usr/bin/python3", path, "--against", ""], capture_output=True, text=True)
+    assert r.returncode != 0 and "--against is empty" in r.stderr

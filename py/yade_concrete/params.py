@@ -414,7 +414,8 @@ def resolve(**kw):
         if (p.damping_frame, p.damping) != at:
             known = ", ".join(f"{f} {a:g}" for f, a in calibrated_dampings(p.grade))
             p.calibration_note = (f"{p.grade} was calibrated at {at[0]} damping {at[1]:g}, not at {p.damping_frame} {p.damping:g}: its fc' and ft "
-                                  f"may differ from the lab's by a few % (the grade's calibrated dampings: {known})")
+                                  f"are not the lab's at this damping (the default sets lose 15-24 % of fc' at affine 0.2, README; "
+                                  f"the grade's calibrated dampings: {known})")
     if p.aspect is None:
         p.aspect = 2.0 if p.test == "compression" else 0.5
     if p.strain_limit is None:

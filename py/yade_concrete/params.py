@@ -322,10 +322,11 @@ def damping_calibration_dir(frame, damping):
 def calibrated_dampings(grade):
     """[(frame, alpha)] the grade has a calibration at: Params' default damping (calibration/<grade>.json), then the
     damping_calibration_dir folders that hold <grade>.json."""
-    out = [(Params.damping_frame, Params.damping)] if os.path.isfile(os.path.join(calibration_dir(), f"{grade}.json")) else []
+    d = calibration_dir()
+    out = [(Params.damping_frame, Params.damping)] if os.path.isfile(os.path.join(d, f"{grade}.json")) else []
+    names = sorted(os.listdir(d)) if os.path.isdir(d) else []
     for frame in DAMPING_FRAMES:
-        d = calibration_dir()
-        for name in sorted(os.listdir(d)) if os.path.isdir(d) else []:
+        for name in names:
             if name.startswith(frame + "_damping") and os.path.isfile(os.path.join(d, name, f"{grade}.json")):
                 try:
                     out.append((frame, float(name[len(frame + "_damping"):])))
@@ -375,8 +376,8 @@ def resolve(**kw):
             and os.path.isfile(os.path.join(damping_calibration_dir(frame, alpha), f"{grade}.json"))):
         kw["calibration"] = damping_calibration_dir(frame, alpha)
     # a calibration whose model holds a damping runs at it, with that frame's presets
-    cal = _calibration(grade, kw.get("calibration")) if grade in GRADES and law == "concrete" else None
-    cal_model = for_test(cal["model"], test) if cal else {}
+    cal = _calibration(grade, kw.get("calibration")) if grade in GRADES else None
+    cal_model = for_test(cal["model"], test) if cal and law == "concrete" else {}
     frame = kw.get("damping_frame") or cal_model.get("damping_frame") or Params.damping_frame
     # an explicit preset overrides the calibration's resolution; the default one fills only what nothing else set
     soft = preset_fields(DEFAULT_PRESET, test, frame) if preset is None else {}
@@ -390,7 +391,6 @@ def resolve(**kw):
         raise ParamError(f"unknown grade {p.grade!r} (--grade); known: {', '.join(GRADES)}")
     if p.law not in LAWS:
         raise ParamError(f"unknown law {p.law!r} (--law); known: {', '.join(LAWS)}")
-    cal = _calibration(p.grade, p.calibration)
     mat = dict(COMMON)
     mat.update(PROVISIONAL[p.grade])
     if cal:

@@ -35,11 +35,18 @@ def main():
     ap.add_argument("--platen-friction", type=float, default=None, metavar="DEG",
                     help="with --validate: compression platens of this friction (e.g. 0, frictionless; default 30 as calibrated): "
                          "writes 'validation_platen_friction_DEG' (and its .md) instead of 'validation'")
+    ap.add_argument("--rate-factor", type=float, default=None, metavar="F",
+                    help="with --validate: both tests at F times their calibrated rate (e.g. 0.25, a check that the rate is quasi-static): "
+                         "writes 'validation_rate_factor_F' (and its .md); on the calibration's own seeds each run is paired with its kept run")
     ap.add_argument("--predict", default=None, metavar="FOLDER0,FOLDER1",
                     help="with --shape: print each grade's set for a changed model (e.g. another damping) predicted from two measurements, "
                          "FOLDER0/<grade>.json and FOLDER1/<grade>.json (or FOLDER/<grade>/<grade>.json; the changed model at calibration/<grade>.json's material, two "
                          "values of --shape, the same few seeds; calibrate.predict_set), and the command that runs it on the grade's seeds; "
                          "runs nothing")
+    ap.add_argument("--base", default=None, metavar="FOLDER",
+                    help="with --predict: step from FOLDER/<grade>.json, the grade's many-seed calibration of the same model (which missed "
+                         "the lab's fc'/ft), with the two measurements' slope in --shape (at any one material; calibrate.step_set), "
+                         "instead of interpolating from calibration/<grade>.json")
     ap.add_argument("--E-target-GPa", type=float, default=None, help="override ACI 318's 4700 sqrt(fc') MPa (all grades)")
     ap.add_argument("--out", default=None, help="folder of the <grade>.json results (default calibration/, where --grade loads them)")
     a = ap.parse_args()
@@ -60,6 +67,8 @@ def main():
             raise ValueError
     except ValueError:
         sys.exit(f"calibrate.py: error: --model must be a JSON object of Params fields, got {a.model!r}")
+    if a.base and not a.predict:
+        sys.exit("calibrate.py: error: --base goes with --predict (it names the calibration the step starts from)")
     if a.predict:
         folders = a.predict.split(",")
         if len(folders) != 2 or not a.shape:
@@ -68,8 +77,8 @@ def main():
             try:
                 # FOLDER/<grade>.json, or FOLDER/<grade>/<grade>.json (a calibration run per grade with --out FOLDER/<grade>)
                 base, at0, at1 = (json.load(open(next((f for f in (os.path.join(d, f"{g}.json"), os.path.join(d, g, f"{g}.json")) if os.path.isfile(f)),
-                                                      os.path.join(d, f"{g}.json")))) for d in (C.CAL_DIR, *folders))
-                r = C.predict_set(base, at0, at1, a.shape)
+                                                      os.path.join(d, f"{g}.json")))) for d in (a.base or C.CAL_DIR, *folders))
+                r = (C.step_set if a.base else C.predict_set)(base, at0, at1, a.shape)
             except (OSError, ValueError, KeyError) as e:
                 sys.exit(f"calibrate.py: error: --predict {g}: {e}")
             model = json.dumps(dict(at0["model"], **{a.shape: round(r["shape"], 4)}))
@@ -90,7 +99,9 @@ def main():
                     cohesion_over_tensile=a.cohesion_over_tensile, young0=a.young0, tensile0=a.tensile0, refine=a.refine, tol_pct=a.tol_pct,
                     refine_bracket=tuple(float(x) for x in a.refine_bracket.split(",")) if a.refine_bracket else None,
                     shape_seeds=tuple(int(s) for s in a.shape_seeds.split(",")) if a.shape_seeds else None,
-                    platen_friction=a.platen_friction)
+                    platen_friction=a.platen_friction, rate_factor=a.rate_factor)
+    if a.rate_factor is not None and not (a.validate and a.rate_factor > 0):
+        sys.exit(f"calibrate.py: error: --rate-factor {a.rate_factor:g}: a positive factor that goes with --validate (it checks a calibrated set at other rates)")
     if a.platen_friction is not None and not a.validate:
         sys.exit("calibrate.py: error: --platen-friction checks a calibrated set: it goes with --validate (the calibration uses 30 deg platens)")
     try:
@@ -106,14 +117,16 @@ def main():
                 sys.exit(f"calibrate.py: error: --validate: no calibration {path} (run the calibration first)")
             with open(path) as f:
                 r = json.load(f)
-            key = C.validation_key(a.platen_friction)
+            key = C.validation_key(a.platen_friction, a.rate_factor)
             r[key] = C.validate(r, seeds, setup)
             C.write_grade(r, path)
             results.append(r)
             v = r[key]
-            print(f"{g} on seeds {a.validate}{'' if a.platen_friction is None else f', platens {a.platen_friction:g} deg'}: fc' {v['achieved']['fc']:.2f} ({v['error_pct']['fc']:+.1f} %), ft {v['achieved']['ft']:.3f} "
-                  f"({v['error_pct']['ft']:+.1f} %), E {v['achieved']['E']:.1f} GPa ({v['error_pct']['E']:+.1f} %)", flush=True)
-        key = C.validation_key(a.platen_friction)
+            name = C.validation_name(key)
+            paired = "".join(f", {n} {v['paired_pct'][k][0]:+.1f} ± {v['paired_pct'][k][1]:.1f} % paired" for k, n in (("fc", "fc'"), ("ft", "ft"))) if "paired_pct" in v else ""
+            print(f"{g} on seeds {a.validate}{'' if name == 'validation' else ', ' + name}: fc' {v['achieved']['fc']:.2f} ({v['error_pct']['fc']:+.1f} %), ft {v['achieved']['ft']:.3f} "
+                  f"({v['error_pct']['ft']:+.1f} %), E {v['achieved']['E']:.1f} GPa ({v['error_pct']['E']:+.1f} %){paired}", flush=True)
+        key = C.validation_key(a.platen_friction, a.rate_factor)
         output.write_atomic(os.path.join(a.out or C.CAL_DIR, f"{key}.md"), C.validation_md(results, " ".join(sys.argv), key))
         return
     for g in a.grades.split(","):

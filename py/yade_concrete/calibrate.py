@@ -18,7 +18,9 @@ interrupted calibration resumes without redoing runs.
 import dataclasses
 import hashlib
 import json
+import math
 import os
+import re
 import statistics
 import time
 
@@ -96,6 +98,7 @@ class Setup:
     ledger: dict = None  # run key -> its simulation wall time, of every run a calibration used (calibrate() sets it)
     refine_bracket: tuple = None  # (lo, hi) of the shape in the refinement rounds (None: bracket)
     platen_friction: float = None  # compression platens [deg] (None: Params' default, 30, and not in the run keys); splitting unchanged
+    rate_factor: float = None  # both tests at this multiple of the balanced preset's rate (None: 1, and not in the run keys)
 
     def fields(self, test, seed, young, tensile, shape_value=None):
         # the loading of the balanced preset, pinned in the fields (and so in the run keys of calibration/runs/), its
@@ -107,6 +110,8 @@ class Setup:
         pf = P.preset_fields("balanced", test, frame)
         loading = {k: v for k, v in pf.items() if k != "n" and k not in P.FAST_START_FIELDS}  # at a constant rate (run_one)
         loading["strain_rate"] = P.size_scaled_rate(pf["strain_rate"], pf["n"], self.n, test, frame, alpha)
+        if self.rate_factor is not None:
+            loading["strain_rate"] *= self.rate_factor
         f = dict(test=test, grade="C25", n=self.n, seed=seed, young=young, tensile_strength=tensile,
                  cohesion=self.cohesion_over_tensile * tensile)
         f.update(loading)
@@ -211,6 +216,39 @@ def predict_set(base, at0, at1, shape):
             "predicted": {"fc": pred["fc"] * k, "ft": pred["ft"] * k, "E": pred["E"] * young / base["material"]["young"]}}
 
 
+def step_set(base, at0, at1, shape):
+    """A grade's set stepped from its own many-seed calibration `base` toward the lab's fc'/ft, by the slope of two
+    short measurements: one secant (Newton) step in the shape parameter, without a solve.
+
+    base: the grade's <grade>.json of a model, which missed the lab's fc'/ft (its scaling moved T only); at0, at1: the
+    same model (all fields but `shape` equal to base's) at two values of `shape`, on the same few seeds and at one
+    material (any: only their slopes are used). Each of fc', ft and E is taken log-linear in the shape,
+    ln q = ln q_base + s_q (x - x_base) with s_q = ln(q1/q0) / (x1 - x0), so fc'/ft has the slope s_fc - s_ft; the step
+    goes to the shape where fc'/ft is the target's, the three means follow there, T by scale_material's least squares and
+    Ec by E. Returns {shape, young, tensile_strength, predicted: {fc, ft, E} at the new set}."""
+    seeds = at0["resolution"]["seeds"]
+    if at1["resolution"]["seeds"] != seeds or at0["material"] != at1["material"]:
+        raise ValueError(f"step_set: both measurements need the same seeds and material: seeds {seeds}, {at1['resolution']['seeds']}")
+    held = [{k: v for k, v in d["model"].items() if k != shape} for d in (base, at0, at1)]
+    if held[1] != held[0] or held[2] != held[0]:
+        raise ValueError(f"step_set: the measurements need the base's model but for {shape}: base {held[0]}, {held[1]}, {held[2]}")
+    x0, x1, xb = at0["model"][shape], at1["model"][shape], base["model"][shape]
+    mean = {k: (statistics.mean(at0["per_seed"][k]), statistics.mean(at1["per_seed"][k])) for k in ("fc", "ft", "E")}
+    if x0 == x1 or not all(v > 0 for pair in mean.values() for v in pair):
+        raise ValueError(f"step_set: the two measurements need different {shape} and positive means, got {x0}, {x1} and {mean}")
+    slope = {k: math.log(q1 / q0) / (x1 - x0) for k, (q0, q1) in mean.items()}
+    if slope["fc"] == slope["ft"]:
+        raise ValueError(f"step_set: fc'/ft does not change with {shape} between {x0} and {x1}")
+    tg, ach = base["target"], base["achieved"]
+    dx = math.log(tg["fc_over_ft"] * ach["ft"] / ach["fc"]) / (slope["fc"] - slope["ft"])
+    pred = {k: ach[k] * math.exp(slope[k] * dx) for k in ("fc", "ft", "E")}
+    young, tensile = scale_material(base["material"]["young"], base["material"]["tensile_strength"], pred["E"], pred["fc"], pred["ft"],
+                                    tg["E_GPa"], tg["fc_MPa"], tg["ft_MPa"])
+    k = tensile / base["material"]["tensile_strength"]
+    return {"shape": xb + dx, "young": young, "tensile_strength": tensile,
+            "predicted": {"fc": pred["fc"] * k, "ft": pred["ft"] * k, "E": pred["E"] * young / base["material"]["young"]}}
+
+
 def _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket):
     """One round at the reference scale (young0, tensile0): shape (in bracket), scaling, final set. Returns
     (shape, young, tensile, final measurement, scaled): scaled is False when the reference set was the answer."""
@@ -280,10 +318,34 @@ def calibrate(grade, setup, E_target=None):
     }
 
 
-def validation_key(platen_friction=None):
+def validation_key(platen_friction=None, rate_factor=None):
     """Where a <grade>.json keeps a validation: "validation", or against other compression platens
-    "validation_platen_friction_<deg>" (e.g. frictionless: validation_platen_friction_0)."""
-    return "validation" if platen_friction is None else f"validation_platen_friction_{platen_friction:g}"
+    "validation_platen_friction_<deg>" (e.g. frictionless: validation_platen_friction_0), or at another multiple of the
+    calibrated rates "validation_rate_factor_<f>" (both: validation_platen_friction_<deg>_rate_factor_<f>)."""
+    key = "validation" + ("" if platen_friction is None else f"_platen_friction_{platen_friction:g}")
+    return key + ("" if rate_factor is None else f"_rate_factor_{rate_factor:g}")
+
+
+def validation_name(key):
+    """A validation's name in validation_md's table, from its validation_key: 'validation', 'platens 0 deg', 'rate x 0.25'."""
+    m = re.fullmatch(r"validation(?:_platen_friction_([^_]+))?(?:_rate_factor_([^_]+))?", key)
+    if not m:
+        raise ValueError(f"validation_name: {key!r} is not a validation_key")
+    return ", ".join(([f"platens {m[1]} deg"] if m[1] else []) + ([f"rate x {m[2]}"] if m[2] else [])) or "validation"
+
+
+def paired_change(result, v):
+    """Per-seed change of validation v against result's own runs on the same seeds (v's seeds all among result's: the
+    same packings, so the seed noise cancels): {k: (mean %, standard error %)} for fc', ft, E; None if a seed is not
+    among result's or fewer than two."""
+    seeds = result["resolution"]["seeds"]
+    if len(v["seeds"]) < 2 or not set(v["seeds"]) <= set(seeds):
+        return None
+    out = {}
+    for k in ("fc", "ft", "E"):
+        d = [100 * (x / result["per_seed"][k][seeds.index(s)] - 1) for s, x in zip(v["seeds"], v["per_seed"][k])]
+        out[k] = (statistics.mean(d), statistics.stdev(d) / math.sqrt(len(d)))
+    return out
 
 
 def _grade_setup(result, setup=None):
@@ -310,14 +372,20 @@ def kept_run(result, test, seed, platen_friction=None, runs_dir=None):
 def validate(result, seeds, setup=None):
     """The calibrated set of `result` (a <grade>.json) run on other packing seeds than it was solved on (an
     out-of-sample check of the match), or with setup.platen_friction on other compression platens.
-    Returns {"seeds", "per_seed", "achieved", "error_pct", "seed_spread_pct"}."""
+    With other platens or setup.rate_factor, on seeds among the calibration's, it adds "paired_pct" (paired_change).
+    Returns {"seeds", "per_seed", "achieved", "error_pct", "seed_spread_pct", "runs_wall_s"[, "paired_pct"]}."""
     mat = result["material"]
     fin = measure(_grade_setup(result, setup), mat["young"], mat["tensile_strength"], None, tuple(seeds))
     tg = result["target"]
-    return {"seeds": list(seeds), "per_seed": {k: fin[k] for k in ("fc", "ft", "E")},
-            "achieved": {k: fin[k + "_mean"] for k in ("fc", "ft", "E")} | {"fc_over_ft": fin["ratio_mean"]},
-            "error_pct": _errors(fin, tg, tg["E_GPa"]), "seed_spread_pct": {k: fin[k + "_spread_pct"] for k in ("fc", "ft", "E")},
-            "runs_wall_s": fin["wall"]}
+    v = {"seeds": list(seeds), "per_seed": {k: fin[k] for k in ("fc", "ft", "E")},
+         "achieved": {k: fin[k + "_mean"] for k in ("fc", "ft", "E")} | {"fc_over_ft": fin["ratio_mean"]},
+         "error_pct": _errors(fin, tg, tg["E_GPa"]), "seed_spread_pct": {k: fin[k + "_spread_pct"] for k in ("fc", "ft", "E")},
+         "runs_wall_s": fin["wall"]}
+    if setup is not None and (setup.platen_friction is not None or setup.rate_factor is not None):
+        paired = paired_change(result, v)
+        if paired:
+            v["paired_pct"] = paired
+    return v
 
 
 def _spread(x):
@@ -332,7 +400,7 @@ def validation_md(results, command, key="validation"):
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         t = r["target"]
-        name_v = "validation" if key == "validation" else key.replace("validation_platen_friction_", "platens ") + " deg"
+        name_v = validation_name(key)
         for name, d in (("calibration", {"seeds": r["resolution"]["seeds"], **{k: r[k] for k in ("achieved", "error_pct", "seed_spread_pct")}}),
                         (name_v, r.get(key))):
             if not d:
@@ -340,6 +408,11 @@ def validation_md(results, command, key="validation"):
             a, e, s = d["achieved"], d["error_pct"], d["seed_spread_pct"]
             lines.append(f"| {r['grade']} | {','.join(str(x) for x in d['seeds'])} ({name}) | {t['fc_MPa']:.2f} | {a['fc']:.2f} | {e['fc']:+.1f} | "
                          f"{_spread(s['fc'])} | {t['ft_MPa']:.2f} | {a['ft']:.3f} | {e['ft']:+.1f} | {_spread(s['ft'])} | {a['E']:.1f} | {e['E']:+.1f} |")
+    paired = [(r["grade"], r[key]["paired_pct"]) for r in results if r.get(key, {}).get("paired_pct")]
+    if paired:
+        lines += ["", f"Paired with the calibration's own runs on the same seeds ({validation_name(key)} against as calibrated; mean ± standard error):", ""]
+        lines += [f"- {g}: " + ", ".join(f"{n} {p[k][0]:+.1f} % ± {p[k][1]:.1f} %" for k, n in (("fc", "fc'"), ("ft", "ft"), ("E", "E")))
+                  for g, p in paired]
     return "\n".join(lines) + "\n"
 
 

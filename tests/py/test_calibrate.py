@@ -184,6 +184,28 @@ def test_validation_against_other_platens_changes_only_the_compression_runs():
     assert C.validation_key() == "validation" and C.validation_key(0.0) == "validation_platen_friction_0"
 
 
+def test_validation_at_another_rate_scales_both_tests_and_pairs_each_seed_with_its_kept_run():
+    """--validate S --rate-factor 0.25: both tests at a quarter of the balanced preset's constant rate (affine alpha
+    0.2: 2/s and 1/s, README), every other field as calibrated; without it the fields are unchanged. Paired by hand:
+    seeds 2 and 3 of a calibration on 1-3 with fc' 30, 20, 40 and ft 1.0, 1.2, 1.1, E 25; the validation has fc' 19, 42
+    (-5 %, +5 %: mean 0, standard deviation 5 sqrt 2, standard error 5), ft 1.2, 1.1 (0 ± 0), E 25.5, 25.5 (+2 %)."""
+    m = {"end_cap": 2.0, "damping_frame": "affine", "damping": 0.2}
+    base, slow = C.Setup(model=m), C.Setup(model=m, rate_factor=0.25)
+    for test, rate in (("compression", 2.0), ("brazilian", 1.0)):
+        f, f4 = base.fields(test, 1, 27e9, 3.8e6), slow.fields(test, 1, 27e9, 3.8e6)
+        assert f["strain_rate"] == rate and f4 == dict(f, strain_rate=rate / 4)
+    assert C.Setup(model=m, rate_factor=None).fields("compression", 1, 27e9, 3.8e6) == base.fields("compression", 1, 27e9, 3.8e6)
+    assert C.validation_key(rate_factor=0.25) == "validation_rate_factor_0.25"
+    assert C.validation_key(0.0, 0.5) == "validation_platen_friction_0_rate_factor_0.5"
+    assert [C.validation_name(C.validation_key(*a)) for a in ((), (0.0,), (None, 0.25), (0.0, 0.5))] == \
+        ["validation", "platens 0 deg", "rate x 0.25", "platens 0 deg, rate x 0.5"]
+    result = {"resolution": {"seeds": [1, 2, 3]}, "per_seed": {"fc": [30.0, 20.0, 40.0], "ft": [1.0, 1.2, 1.1], "E": [25.0] * 3}}
+    p = C.paired_change(result, {"seeds": [2, 3], "per_seed": {"fc": [19.0, 42.0], "ft": [1.2, 1.1], "E": [25.5, 25.5]}})
+    assert p["fc"] == pytest.approx((0.0, 5.0), abs=1e-12) and p["ft"] == pytest.approx((0.0, 0.0), abs=1e-12)
+    assert p["E"] == pytest.approx((2.0, 0.0), abs=1e-12)
+    assert C.paired_change(result, {"seeds": [3, 4], "per_seed": {}}) is None  # seed 4 has no kept run to pair with
+
+
 def test_a_calibration_loads_at_the_rate_its_grade_will_run_at():
     """At the balanced preset's n 2000 the calibration keeps its 1/s (the run keys of calibration/runs/ stay valid);
     at n 10000 it loads at 0.382/s = 5^-0.598, the rate a run of the calibrated grade at its n 10000 gets."""
@@ -274,6 +296,32 @@ def test_predict_set_interpolates_the_shape_and_scales_to_all_the_seeds():
         C.predict_set(base, at0, dict(at1, resolution={"seeds": [1, 5]}), "confinement_factor")
     with pytest.raises(ValueError, match="different confinement_factor"):
         C.predict_set(base, at0, dict(at1, model={"confinement_factor": 1.0}), "confinement_factor")
+
+
+def test_step_set_steps_the_shape_from_the_base_by_the_measurements_slope():
+    """By hand: the measurements (any material, seeds 1-2) go from shape 1.0 to 1.1 with fc' 25 -> 30.25 (x 1.21, so
+    ln fc' has the slope 20 ln 1.1), ft and E unchanged. The base, at shape 1.1, has fc'/ft 26.4 = 1.1 x the target's
+    24: the step is ln(1/1.1) / (20 ln 1.1) = -0.05, to shape 1.05, where fc' is 26.4 / 1.1 = 24 and ft stays 1.0, both
+    0.8333 of the targets 28.8 and 1.2, so T = 1.2 x 3 MPa = 3.6 MPa; E 25 on a 24 target gives Ec = 24 GPa x 24/25."""
+    base = {"resolution": {"seeds": [1, 2, 3, 4]}, "material": {"young": 24e9, "tensile_strength": 3e6},
+            "model": {"confinement_factor": 1.1, "damping": 0.2},
+            "achieved": {"fc": 26.4, "ft": 1.0, "E": 25.0}, "target": {"fc_MPa": 28.8, "ft_MPa": 1.2, "E_GPa": 24.0, "fc_over_ft": 24.0}}
+    mat = {"young": 30e9, "tensile_strength": 5e6}
+    at0 = {"resolution": {"seeds": [1, 2]}, "material": mat, "model": {"confinement_factor": 1.0, "damping": 0.2},
+           "per_seed": {"fc": [24, 26], "ft": [1.0, 1.0], "E": [25.0, 25.0]}}
+    at1 = {"resolution": {"seeds": [1, 2]}, "material": mat, "model": {"confinement_factor": 1.1, "damping": 0.2},
+           "per_seed": {"fc": [30.25, 30.25], "ft": [1.0, 1.0], "E": [25.0, 25.0]}}
+    r = C.step_set(base, at0, at1, "confinement_factor")
+    assert r["shape"] == pytest.approx(1.05, rel=1e-12)
+    assert r["tensile_strength"] == pytest.approx(3.6e6, rel=1e-12) and r["young"] == pytest.approx(24e9 * 24 / 25, rel=1e-12)
+    assert r["predicted"]["fc"] == pytest.approx(28.8, rel=1e-12) and r["predicted"]["ft"] == pytest.approx(1.2, rel=1e-12)
+    assert r["predicted"]["E"] == pytest.approx(24.0, rel=1e-12)
+    with pytest.raises(ValueError, match="base's model but for confinement_factor"):
+        C.step_set(base, at0, dict(at1, model={"confinement_factor": 1.1, "damping": 0.4}), "confinement_factor")
+    with pytest.raises(ValueError, match="same seeds and material"):
+        C.step_set(base, at0, dict(at1, material={"young": 30e9, "tensile_strength": 6e6}), "confinement_factor")
+    with pytest.raises(ValueError, match="does not change"):
+        C.step_set(base, at0, dict(at1, per_seed={"fc": [27.5, 27.5], "ft": [1.1, 1.1], "E": [25.0, 25.0]}), "confinement_factor")
 
 
 @pytest.mark.parametrize("grade", ["C20", "C25", "C30"])

@@ -100,7 +100,7 @@ def main():
                     refine_bracket=tuple(float(x) for x in a.refine_bracket.split(",")) if a.refine_bracket else None,
                     shape_seeds=tuple(int(s) for s in a.shape_seeds.split(",")) if a.shape_seeds else None,
                     platen_friction=a.platen_friction, rate_factor=a.rate_factor)
-    if a.rate_factor is not None and not (a.validate and a.rate_factor > 0):
+    if a.rate_factor is not None and not (a.validate and 0 < a.rate_factor < float("inf")):
         sys.exit(f"calibrate.py: error: --rate-factor {a.rate_factor:g}: a positive factor that goes with --validate (it checks a calibrated set at other rates)")
     if a.platen_friction is not None and not a.validate:
         sys.exit("calibrate.py: error: --platen-friction checks a calibrated set: it goes with --validate (the calibration uses 30 deg platens)")

@@ -206,6 +206,22 @@ def test_validation_at_another_rate_scales_both_tests_and_pairs_each_seed_with_i
     assert C.paired_change(result, {"seeds": [3, 4], "per_seed": {}}) is None  # seed 4 has no kept run to pair with
 
 
+@pytest.mark.parametrize("args, message", [
+    (["--validate", "1,2", "--rate-factor", "0"], "--rate-factor 0: a positive factor that goes with --validate"),
+    (["--validate", "1,2", "--rate-factor", "nan"], "--rate-factor nan: a positive factor"),
+    (["--rate-factor", "0.5"], "--rate-factor 0.5: a positive factor that goes with --validate"),
+    (["--base", "calibration/affine_damping0.2"], "--base goes with --predict"),
+])
+def test_calibrate_py_refuses_a_rate_factor_or_base_out_of_place(args, message):
+    """Refused with a message that names the option, before any run (and so before any kept run is touched)."""
+    import os
+    import subprocess
+
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "calibrate.py")
+    r = subprocess.run(["/usr/bin/python3", path, "--grades", "C25", *args], capture_output=True, text=True, timeout=120)
+    assert r.returncode != 0 and message in r.stderr, r.stderr[-500:]
+
+
 def test_a_calibration_loads_at_the_rate_its_grade_will_run_at():
     """At the balanced preset's n 2000 the calibration keeps its 1/s (the run keys of calibration/runs/ stay valid);
     at n 10000 it loads at 0.382/s = 5^-0.598, the rate a run of the calibrated grade at its n 10000 gets."""

@@ -180,6 +180,16 @@ def scale_material(young0, tensile0, E0, fc0, ft0, E_target, fc_target, ft_targe
     return young0 * E_target / E0, tensile
 
 
+def _scaled_set(base, pred, shape):
+    """The set at `shape` from the means `pred` predicted there at base's material: T by scale_material's least squares,
+    Ec by E, and the means those give (predict_set, step_set)."""
+    mat, tg = base["material"], base["target"]
+    young, tensile = scale_material(mat["young"], mat["tensile_strength"], pred["E"], pred["fc"], pred["ft"], tg["E_GPa"], tg["fc_MPa"], tg["ft_MPa"])
+    k = tensile / mat["tensile_strength"]
+    return {"shape": shape, "young": young, "tensile_strength": tensile,
+            "predicted": {"fc": pred["fc"] * k, "ft": pred["ft"] * k, "E": pred["E"] * young / mat["young"]}}
+
+
 def predict_set(base, at0, at1, shape):
     """A grade's set predicted for a changed model (e.g. another damping) from two short measurements, without a solve.
 
@@ -209,11 +219,7 @@ def predict_set(base, at0, at1, shape):
     tg = base["target"]
     w = (tg["fc_over_ft"] * corr["ft"] / corr["fc"] - r0) / (r1 - r0)
     pred = {k: ((1 - w) * few(at0, k) + w * few(at1, k)) * corr[k] for k in ("fc", "ft", "E")}
-    young, tensile = scale_material(base["material"]["young"], base["material"]["tensile_strength"], pred["E"], pred["fc"], pred["ft"],
-                                    tg["E_GPa"], tg["fc_MPa"], tg["ft_MPa"])
-    k = tensile / base["material"]["tensile_strength"]
-    return {"shape": x0 + w * (x1 - x0), "young": young, "tensile_strength": tensile,
-            "predicted": {"fc": pred["fc"] * k, "ft": pred["ft"] * k, "E": pred["E"] * young / base["material"]["young"]}}
+    return _scaled_set(base, pred, x0 + w * (x1 - x0))
 
 
 def step_set(base, at0, at1, shape):
@@ -242,11 +248,7 @@ def step_set(base, at0, at1, shape):
     tg, ach = base["target"], base["achieved"]
     dx = math.log(tg["fc_over_ft"] * ach["ft"] / ach["fc"]) / (slope["fc"] - slope["ft"])
     pred = {k: ach[k] * math.exp(slope[k] * dx) for k in ("fc", "ft", "E")}
-    young, tensile = scale_material(base["material"]["young"], base["material"]["tensile_strength"], pred["E"], pred["fc"], pred["ft"],
-                                    tg["E_GPa"], tg["fc_MPa"], tg["ft_MPa"])
-    k = tensile / base["material"]["tensile_strength"]
-    return {"shape": xb + dx, "young": young, "tensile_strength": tensile,
-            "predicted": {"fc": pred["fc"] * k, "ft": pred["ft"] * k, "E": pred["E"] * young / base["material"]["young"]}}
+    return _scaled_set(base, pred, xb + dx)
 
 
 def _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket):

@@ -38,6 +38,10 @@ def main():
     ap.add_argument("--rate-factor", type=float, default=None, metavar="F",
                     help="with --validate: both tests at F times their calibrated rate (e.g. 0.25, a check that the rate is quasi-static): "
                          "writes 'validation_rate_factor_F' (and its .md); on the calibration's own seeds each run is paired with its kept run")
+    ap.add_argument("--paired", default=None, metavar="KEY0,KEY1",
+                    help="print each grade's validation KEY1 against KEY0 (two validations of its <grade>.json in --out or calibration/, "
+                         "e.g. validation_rate_factor_0.5,validation_rate_factor_0.25), paired seed by seed on the seeds both ran; "
+                         "runs nothing, writes nothing")
     ap.add_argument("--predict", default=None, metavar="FOLDER0,FOLDER1",
                     help="with --shape: print each grade's set for a changed model (e.g. another damping) predicted from two measurements, "
                          "FOLDER0/<grade>.json and FOLDER1/<grade>.json (or FOLDER/<grade>/<grade>.json; the changed model at calibration/<grade>.json's material, two "
@@ -67,6 +71,26 @@ def main():
             raise ValueError
     except ValueError:
         sys.exit(f"calibrate.py: error: --model must be a JSON object of Params fields, got {a.model!r}")
+    if a.paired:
+        keys = a.paired.split(",")
+        if len(keys) != 2:
+            sys.exit(f"calibrate.py: error: --paired takes two validation keys, KEY0,KEY1, got {a.paired!r}")
+        for g in a.grades.split(","):
+            path = os.path.join(a.out or C.CAL_DIR, f"{g}.json")
+            try:
+                with open(path) as f:
+                    r = json.load(f)
+                v0, v1 = (r[k] for k in keys)
+            except (OSError, ValueError) as e:
+                sys.exit(f"calibrate.py: error: --paired {g}: {e}")
+            except KeyError as e:
+                sys.exit(f"calibrate.py: error: --paired {g}: {path} has no validation {e}; it has {sorted(k for k in r if k.startswith('validation'))}")
+            p = C.paired_between(v0, v1)
+            if p is None:
+                sys.exit(f"calibrate.py: error: --paired {g}: {keys[0]} and {keys[1]} share fewer than two seeds")
+            print(f"{g}: {C.validation_name(keys[1])} against {C.validation_name(keys[0])} on seeds {','.join(map(str, p['seeds']))}: "
+                  + ", ".join(f"{n} {p[k][0]:+.1f} % ± {p[k][1]:.1f} %" for k, n in (("fc", "fc'"), ("ft", "ft"), ("E", "E"))), flush=True)
+        return
     if a.base and not a.predict:
         sys.exit("calibrate.py: error: --base goes with --predict (it names the calibration the step starts from)")
     if a.predict:
@@ -105,7 +129,8 @@ def main():
     if a.platen_friction is not None and not a.validate:
         sys.exit("calibrate.py: error: --platen-friction checks a calibrated set: it goes with --validate (the calibration uses 30 deg platens)")
     try:
-        P.resolve(test="compression", n=setup.n, platen_friction=a.platen_friction, **model)  # the model's fields (and platens) are valid
+        for t in P.TESTS:  # the model's fields (a test's own ones too) and the platens are valid
+            P.resolve(test=t, n=setup.n, **P.for_test(model, t), **({"platen_friction": a.platen_friction} if t == "compression" else {}))
     except P.ParamError as e:
         sys.exit(f"calibrate.py: error: {e}")
     results = []
@@ -118,7 +143,10 @@ def main():
             with open(path) as f:
                 r = json.load(f)
             key = C.validation_key(a.platen_friction, a.rate_factor)
-            r[key] = C.validate(r, seeds, setup)
+            v = C.validate(r, seeds, setup)
+            with open(path) as f:  # read again: another validation of this grade may have written its key meanwhile
+                r = json.load(f)
+            r[key] = v
             C.write_grade(r, path)
             results.append(r)
             v = r[key]

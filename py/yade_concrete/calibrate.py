@@ -110,12 +110,12 @@ class Setup:
         pf = P.preset_fields("balanced", test, frame)
         loading = {k: v for k, v in pf.items() if k != "n" and k not in P.FAST_START_FIELDS}  # at a constant rate (run_one)
         loading["strain_rate"] = P.size_scaled_rate(pf["strain_rate"], pf["n"], self.n, test, frame, alpha)
-        if self.rate_factor is not None:
-            loading["strain_rate"] *= self.rate_factor
         f = dict(test=test, grade="C25", n=self.n, seed=seed, young=young, tensile_strength=tensile,
                  cohesion=self.cohesion_over_tensile * tensile)
         f.update(loading)
-        f.update(P.for_test(self.model, test))
+        f.update(P.for_test(self.model, test))  # a rate of the model's own (e.g. {"brazilian": {"strain_rate": 0.5}}) wins
+        if self.rate_factor is not None:
+            f["strain_rate"] *= self.rate_factor
         if self.shape:
             f[self.shape] = shape_value
         if self.platen_friction is not None and test == "compression":
@@ -348,6 +348,15 @@ def paired_change(result, v):
         d = [100 * (x / result["per_seed"][k][seeds.index(s)] - 1) for s, x in zip(v["seeds"], v["per_seed"][k])]
         out[k] = (statistics.mean(d), statistics.stdev(d) / math.sqrt(len(d)))
     return out
+
+
+def paired_between(v0, v1):
+    """Per-seed change of validation v1 against validation v0 (e.g. two rate factors) on the seeds both ran:
+    paired_change with v0 in the place of the calibration, plus "seeds"; None if they share fewer than two seeds."""
+    seeds = [s for s in v0["seeds"] if s in v1["seeds"]]
+    pick = lambda v: {k: [v["per_seed"][k][v["seeds"].index(s)] for s in seeds] for k in ("fc", "ft", "E")}
+    out = paired_change({"resolution": {"seeds": seeds}, "per_seed": pick(v0)}, {"seeds": seeds, "per_seed": pick(v1)})
+    return None if out is None else dict(out, seeds=seeds)
 
 
 def _grade_setup(result, setup=None):

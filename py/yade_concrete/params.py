@@ -302,8 +302,16 @@ COMPRESSION_ONLY = ("end_cap",)  # fields of the compression test only: a model 
 
 
 def for_test(fields, test):
-    """The fields a model gives a test: without the compression-only ones (COMPRESSION_ONLY) for the other tests."""
-    return {k: v for k, v in fields.items() if test == "compression" or k not in COMPRESSION_ONLY}
+    """The fields a model gives a test: without the compression-only ones (COMPRESSION_ONLY) for the other tests, and
+    with the test's own fields, which a model holds under the test's name and which win over the shared ones: e.g.
+    {"damping": 0.2, "brazilian": {"strain_rate": 0.5}} gives the splitting test its own rate (a calibration at it,
+    scripts/calibrate.py --model). ParamError if a test's entry is not an object of fields."""
+    for t in TESTS:
+        if t in fields and not isinstance(fields[t], dict):
+            raise ParamError(f"a model's {t!r} entry holds that test's own fields (a JSON object), got {fields[t]!r}")
+    out = {k: v for k, v in fields.items() if k not in TESTS and (test == "compression" or k not in COMPRESSION_ONLY)}
+    out.update(fields.get(test, {}))
+    return out
 
 
 class ParamError(ValueError):
@@ -421,8 +429,12 @@ def resolve(**kw):
     if p.strain_limit is None:
         p.strain_limit = 0.01 if p.test == "compression" else 0.004
     _validate(p)
-    if kw.get("strain_rate") is None and not (cal and "strain_rate" in cal["model"]):
-        _size_rate(p, preset or DEFAULT_PRESET)
+    if kw.get("strain_rate") is None:
+        # a rate the grade was calibrated at (its model holds it) is the basis, unless a preset is asked for
+        if preset is None and "strain_rate" in cal_model and p.law == "concrete":
+            _scale_rate(p, cal_model["strain_rate"], int(cal["n"] or PRESETS[DEFAULT_PRESET][p.test]["n"]), f"{p.grade}'s calibrated")
+        else:
+            _size_rate(p, preset or DEFAULT_PRESET)
     if kw.get("fast_start") is None:
         # as it was calibrated: at a constant rate (calibrate.run_one). A grade calibrated at another damping (its model
         # holds one) starts fast in no test: at alpha 0.2 affine the fast start 8 took 3.4 % +- 1.5 % off C25's ft
@@ -439,12 +451,17 @@ def _size_rate(p, name):
     pf = preset_fields(name, p.test, p.damping_frame)
     if "strain_rate" not in pf or "n" not in pf:
         name, pf = RATE_BASIS_PRESET, preset_fields(RATE_BASIS_PRESET, p.test, p.damping_frame)
+    _scale_rate(p, pf["strain_rate"], pf["n"], f"the {name} preset's")
+
+
+def _scale_rate(p, rate, n_basis, whose):
+    """p.strain_rate from `rate` at n_basis particles, scaled to p's size (size_scaled_rate); records where it came from."""
     n = estimate_n(p)
-    p.strain_rate = size_scaled_rate(pf["strain_rate"], pf["n"], n, p.test, p.damping_frame, p.damping)
+    p.strain_rate = size_scaled_rate(rate, n_basis, n, p.test, p.damping_frame, p.damping)
     exponent, measured_at = rate_exponent(p.test, p.damping_frame, p.damping)
     studied = max([QS_RATE_EXPONENT_BASE_DAMPING] + [a for (frame, a) in QS_RATE_EXPONENT_DAMPING if frame == p.damping_frame])
-    p.strain_rate_source = (f"the {name} preset's {pf['strain_rate']:g}/s at n {pf['n']}"
-                            + ("" if n <= pf["n"] else f" scaled to n {n} by (n/{pf['n']})^{exponent:g}"
+    p.strain_rate_source = (f"{whose} {rate:g}/s at n {n_basis}"
+                            + ("" if n <= n_basis else f" scaled to n {n} by (n/{n_basis})^{exponent:g}"
                                + ("" if measured_at == p.damping else f", measured at damping {measured_at:g}"))
                             + ("" if p.damping_frame == "absolute" else f" ({p.damping_frame} damping)")
                             + ("" if p.damping <= studied else

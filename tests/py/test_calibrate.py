@@ -343,9 +343,10 @@ def test_step_set_steps_the_shape_from_the_base_by_the_measurements_slope():
 @pytest.mark.parametrize("grade", ["C20", "C25", "C30"])
 def test_the_grades_at_alpha_0_2_affine_load_by_their_damping_and_find_their_runs(grade, monkeypatch):
     """calibration/affine_damping0.2/<grade>.json: its targets are the lab table, its model holds that damping, and
-    `--grade G --damping-frame affine --damping 0.2` loads its material and model at the affine balanced preset's 2/s
-    (compression, a constant rate) and 1/s (splitting). Its runs are found again in calibration/runs/ (no simulation):
-    validate() on its own seeds gives back its per-seed values."""
+    `--grade G --damping-frame affine --damping 0.2` loads its material and model at the rates it was calibrated at, held
+    in its model (session 23): 1/s in compression and 0.5/s in splitting, half the affine balanced preset's, both at a
+    constant rate. Its runs are found again in calibration/runs/ (no simulation): validate() on its own seeds gives back
+    its per-seed values."""
     import json
     import os
 
@@ -356,7 +357,8 @@ def test_the_grades_at_alpha_0_2_affine_load_by_their_damping_and_find_their_run
         cal = json.load(f)
     assert cal["target"]["fc_MPa"] == P.LAB[grade]["fc_MPa"] and cal["target"]["ft_MPa"] == P.LAB[grade]["ft_MPa"]
     assert (cal["model"]["damping_frame"], cal["model"]["damping"]) == ("affine", 0.2)
-    for test, rate in (("compression", 2.0), ("brazilian", 1.0)):
+    assert (cal["model"]["compression"], cal["model"]["brazilian"]) == ({"strain_rate": 1.0}, {"strain_rate": 0.5})
+    for test, rate in (("compression", 1.0), ("brazilian", 0.5)):
         p = P.resolve(test=test, grade=grade, damping_frame="affine", damping=0.2)
         assert p.calibrated and p.calibration == folder and p.calibration_note is None and p.fast_start == 1.0
         assert (p.young, p.tensile_strength) == (cal["material"]["young"], cal["material"]["tensile_strength"])
@@ -364,3 +366,64 @@ def test_the_grades_at_alpha_0_2_affine_load_by_their_damping_and_find_their_run
     monkeypatch.setattr(scene, "build", lambda *a, **k: pytest.fail("validate() started a simulation"))
     v = C.validate(cal, cal["resolution"]["seeds"])
     assert v["per_seed"] == cal["per_seed"]
+
+
+def test_a_model_gives_a_test_its_own_fields():
+    """A model holds a test's own fields under the test's name; they win over the shared ones, go to that test only, and
+    a test's entry that is not an object is refused by name."""
+    m = {"damping": 0.2, "end_cap": 2.0, "strain_rate": 3.0, "brazilian": {"strain_rate": 0.5}}
+    assert P.for_test(m, "brazilian") == {"damping": 0.2, "strain_rate": 0.5}  # no end cap: compression only
+    assert P.for_test(m, "compression") == {"damping": 0.2, "end_cap": 2.0, "strain_rate": 3.0}
+    with pytest.raises(P.ParamError, match="'brazilian' entry"):
+        P.for_test({"brazilian": 0.5}, "compression")
+
+
+def test_a_grade_calibrated_at_its_own_splitting_rate_runs_at_it(tmp_path):
+    """A calibration whose model holds the splitting test's rate: that test runs at it at the calibrated n, scaled to a
+    larger specimen by the damping's rate rule (by hand: 0.5 (10000/2000)^-0.571 = 0.19947 -> 0.199/s at affine 0.2);
+    compression keeps its frame's balanced preset (2/s; 2 (10000/2000)^-0.293 = 1.248 -> 1.25/s); --strain-rate and an
+    asked-for preset win; Setup.fields pins the model's rate in a run's fields, and --rate-factor scales that rate."""
+    import json
+
+    cal = {"material": {"young": 27e9, "tensile_strength": 4.2e6, "cohesion": 4.2e6},
+           "model": {"damping_frame": "affine", "damping": 0.2, "end_cap": 2.0, "brazilian": {"strain_rate": 0.5}},
+           "resolution": {"n": 2000}}
+    (tmp_path / "C25.json").write_text(json.dumps(cal))
+    kw = dict(grade="C25", calibration=str(tmp_path))
+    b = P.resolve(test="brazilian", **kw)
+    assert b.strain_rate == 0.5 and b.fast_start == 1.0 and b.end_cap == 0.0 and "C25's calibrated 0.5/s at n 2000" in b.strain_rate_source
+    b = P.resolve(test="brazilian", n=10000, **kw)
+    assert b.strain_rate == 0.199 and "scaled to n 10000" in b.strain_rate_source
+    c = P.resolve(test="compression", **kw)
+    assert c.strain_rate == 2.0 and c.end_cap == 2.0 and "balanced preset" in c.strain_rate_source
+    assert P.resolve(test="compression", n=10000, **kw).strain_rate == 1.25
+    assert P.resolve(test="brazilian", strain_rate=0.3, **kw).strain_rate == 0.3
+    assert P.resolve(test="brazilian", preset="fast", **kw).strain_rate == 2.0  # the affine fast preset's
+    s = C.Setup(model=cal["model"])
+    assert s.fields("brazilian", 1, 27e9, 4.2e6)["strain_rate"] == 0.5 and s.fields("compression", 1, 27e9, 4.2e6)["strain_rate"] == 2.0
+    s = C.Setup(model=cal["model"], rate_factor=0.5)
+    assert s.fields("brazilian", 1, 27e9, 4.2e6)["strain_rate"] == 0.25 and s.fields("compression", 1, 27e9, 4.2e6)["strain_rate"] == 1.0
+
+
+def test_two_validations_are_paired_on_the_seeds_both_ran(tmp_path):
+    """paired_between: v1 against v0 seed by seed on their common seeds (by hand: fc' 20 -> 21 (+5 %), 40 -> 38 (-5 %):
+    mean 0, standard error stdev(+5, -5) / sqrt(2) = 7.071 / 1.414 = 5 %); scripts/calibrate.py --paired
+    prints it, and names a missing validation."""
+    import json
+    import os
+    import subprocess
+
+    v0 = {"seeds": [1, 2, 3], "per_seed": {"fc": [30.0, 20.0, 40.0], "ft": [1.0, 1.2, 1.1], "E": [25.0] * 3}}
+    v1 = {"seeds": [2, 3, 4], "per_seed": {"fc": [21.0, 38.0, 99.0], "ft": [1.2, 1.1, 9.0], "E": [25.5, 25.5, 1.0]}}
+    p = C.paired_between(v0, v1)
+    assert p["seeds"] == [2, 3] and p["fc"] == pytest.approx((0.0, 5.0), abs=1e-12)
+    assert p["ft"] == pytest.approx((0.0, 0.0), abs=1e-12) and p["E"] == pytest.approx((2.0, 0.0), abs=1e-12)
+    assert C.paired_between(v0, dict(v1, seeds=[3, 4, 5])) is None  # one common seed
+    (tmp_path / "C25.json").write_text(json.dumps({"validation_rate_factor_0.5": v0, "validation_rate_factor_0.25": v1}))
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "calibrate.py")
+    run = lambda keys: subprocess.run(["/usr/bin/python3", path, "--grades", "C25", "--paired", keys, "--out", str(tmp_path)],
+                                      capture_output=True, text=True, timeout=120)
+    r = run("validation_rate_factor_0.5,validation_rate_factor_0.25")
+    assert r.returncode == 0 and "C25: rate x 0.25 against rate x 0.5 on seeds 2,3: fc' +0.0 % ± 5.0 %, ft +0.0 % ± 0.0 %, E +2.0 % ± 0.0 %" in r.stdout
+    r = run("validation,validation_rate_factor_0.25")
+    assert r.returncode != 0 and "has no validation 'validation'" in r.stderr

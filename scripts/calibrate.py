@@ -89,7 +89,7 @@ def main():
             if p is None:
                 sys.exit(f"calibrate.py: error: --paired {g}: {keys[0]} and {keys[1]} share fewer than two seeds")
             print(f"{g}: {C.validation_name(keys[1])} against {C.validation_name(keys[0])} on seeds {','.join(map(str, p['seeds']))}: "
-                  + ", ".join(f"{n} {p[k][0]:+.1f} % ± {p[k][1]:.1f} %" for k, n in (("fc", "fc'"), ("ft", "ft"), ("E", "E"))), flush=True)
+                  f"{C.paired_text(p)}", flush=True)
         return
     if a.base and not a.predict:
         sys.exit("calibrate.py: error: --base goes with --predict (it names the calibration the step starts from)")
@@ -136,25 +136,23 @@ def main():
     results = []
     if a.validate:
         seeds = tuple(int(s) for s in a.validate.split(","))
+        key = C.validation_key(a.platen_friction, a.rate_factor)
         for g in a.grades.split(","):
             path = os.path.join(a.out or C.CAL_DIR, f"{g}.json")
             if not os.path.isfile(path):
                 sys.exit(f"calibrate.py: error: --validate: no calibration {path} (run the calibration first)")
             with open(path) as f:
                 r = json.load(f)
-            key = C.validation_key(a.platen_friction, a.rate_factor)
             v = C.validate(r, seeds, setup)
             with open(path) as f:  # read again: another validation of this grade may have written its key meanwhile
                 r = json.load(f)
             r[key] = v
             C.write_grade(r, path)
             results.append(r)
-            v = r[key]
             name = C.validation_name(key)
             paired = "".join(f", {n} {v['paired_pct'][k][0]:+.1f} ± {v['paired_pct'][k][1]:.1f} % paired" for k, n in (("fc", "fc'"), ("ft", "ft"))) if "paired_pct" in v else ""
             print(f"{g} on seeds {a.validate}{'' if name == 'validation' else ', ' + name}: fc' {v['achieved']['fc']:.2f} ({v['error_pct']['fc']:+.1f} %), ft {v['achieved']['ft']:.3f} "
                   f"({v['error_pct']['ft']:+.1f} %), E {v['achieved']['E']:.1f} GPa ({v['error_pct']['E']:+.1f} %){paired}", flush=True)
-        key = C.validation_key(a.platen_friction, a.rate_factor)
         output.write_atomic(os.path.join(a.out or C.CAL_DIR, f"{key}.md"), C.validation_md(results, " ".join(sys.argv), key))
         return
     for g in a.grades.split(","):

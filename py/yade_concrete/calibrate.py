@@ -350,6 +350,11 @@ def paired_change(result, v):
     return out
 
 
+def paired_text(p):
+    """A paired change (paired_change, paired_between) in words: "fc' +1.1 % ± 1.8 %, ft ..., E ..."."""
+    return ", ".join(f"{n} {p[k][0]:+.1f} % ± {p[k][1]:.1f} %" for k, n in (("fc", "fc'"), ("ft", "ft"), ("E", "E")))
+
+
 def paired_between(v0, v1):
     """Per-seed change of validation v1 against validation v0 (e.g. two rate factors) on the seeds both ran:
     paired_change with v0 in the place of the calibration, plus "seeds"; None if they share fewer than two seeds."""
@@ -422,8 +427,7 @@ def validation_md(results, command, key="validation"):
     paired = [(r["grade"], r[key]["paired_pct"]) for r in results if r.get(key, {}).get("paired_pct")]
     if paired:
         lines += ["", f"Paired with the calibration's own runs on the same seeds ({validation_name(key)} against as calibrated; mean ± standard error):", ""]
-        lines += [f"- {g}: " + ", ".join(f"{n} {p[k][0]:+.1f} % ± {p[k][1]:.1f} %" for k, n in (("fc", "fc'"), ("ft", "ft"), ("E", "E")))
-                  for g, p in paired]
+        lines += [f"- {g}: {paired_text(p)}" for g, p in paired]
     return "\n".join(lines) + "\n"
 
 

@@ -65,6 +65,9 @@ def main():
     a = ap.parse_args()
     from yade_concrete import params as P
 
+    if not (a.tests or P.CALIBRATED_FAST_START_TESTS):
+        sys.exit("bench_default.py: error: no test of a calibrated grade starts fast by default (params.CALIBRATED_FAST_START_TESTS "
+                 "is empty since session 24): give --tests, e.g. --tests brazilian")
     tests, js = (a.tests or ",".join(P.CALIBRATED_FAST_START_TESTS)).split(","), [int(x) for x in a.threads.split(",")]
     bad = [t for t in tests if t not in KEY]
     if bad:

@@ -42,6 +42,10 @@ def main():
                     help="print each grade's validation KEY1 against KEY0 (two validations of its <grade>.json in --out or calibration/, "
                          "e.g. validation_rate_factor_0.5,validation_rate_factor_0.25), paired seed by seed on the seeds both ran; "
                          "runs nothing, writes nothing")
+    ap.add_argument("--rescale", default=None, metavar="KEY",
+                    help="print each grade's set moved to the loading of its validation KEY (e.g. validation_rate_factor_0.5) by the "
+                         "paired change on the seeds both ran, Ec and T by scaling (calibrate.rescaled_set), and the command that runs it "
+                         "on the grade's seeds; runs nothing, writes nothing")
     ap.add_argument("--predict", default=None, metavar="FOLDER0,FOLDER1",
                     help="with --shape: print each grade's set for a changed model (e.g. another damping) predicted from two measurements, "
                          "FOLDER0/<grade>.json and FOLDER1/<grade>.json (or FOLDER/<grade>/<grade>.json; the changed model at calibration/<grade>.json's material, two "
@@ -90,6 +94,22 @@ def main():
                 sys.exit(f"calibrate.py: error: --paired {g}: {keys[0]} and {keys[1]} share fewer than two seeds")
             print(f"{g}: {C.validation_name(keys[1])} against {C.validation_name(keys[0])} on seeds {','.join(map(str, p['seeds']))}: "
                   f"{C.paired_text(p)}", flush=True)
+        return
+    if a.rescale:
+        for g in a.grades.split(","):
+            path = os.path.join(a.out or C.CAL_DIR, f"{g}.json")
+            try:
+                with open(path) as f:
+                    base = json.load(f)
+                r = C.rescaled_set(base, a.rescale)
+            except (OSError, ValueError) as e:
+                sys.exit(f"calibrate.py: error: --rescale {g}: {e}")
+            pr, res = r["predicted"], base["resolution"]
+            print(f"{g}: {C.validation_name(a.rescale)}, paired {C.paired_text(r['paired'])}; young {r['young']!r}, T {r['tensile_strength']!r} "
+                  f"(predicted over seeds {res['seeds'][0]}-{res['seeds'][-1]}: fc' {pr['fc']:.2f}, ft {pr['ft']:.3f}, E {pr['E']:.2f}):\n"
+                  f"  /usr/bin/python3 scripts/calibrate.py --grades {g} --n {res['n']} --seeds {','.join(map(str, res['seeds']))} "
+                  f"--young0 {r['young']!r} --tensile0 {r['tensile_strength']!r} --model '{json.dumps(r['model'], sort_keys=True)}' "
+                  f"--out {os.path.join(os.path.relpath(a.out or C.CAL_DIR, os.getcwd()), 'rescaled', g)}", flush=True)
         return
     if a.base and not a.predict:
         sys.exit("calibrate.py: error: --base goes with --predict (it names the calibration the step starts from)")

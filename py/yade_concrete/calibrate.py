@@ -355,6 +355,31 @@ def paired_text(p):
     return ", ".join(f"{n} {p[k][0]:+.1f} % ± {p[k][1]:.1f} %" for k, n in (("fc", "fc'"), ("ft", "ft"), ("E", "E")))
 
 
+def rescaled_set(base, key):
+    """A grade's set moved to the loading of its validation `key` (e.g. validation_rate_factor_0.5: both tests at half
+    the calibrated rates), without a solve: the calibration's means over all its seeds moved by the validation's paired
+    change (paired_change, on the seeds both ran), T by scale_material's least squares and Ec by E (_scaled_set), the
+    model's shape unchanged. A rate factor goes into the model as each test's own rate (params.for_test), the rate the
+    validation ran. Returns {young, tensile_strength, predicted: {fc, ft, E}, model, paired}."""
+    m = re.fullmatch(r"validation(?:_platen_friction_([^_]+))?(?:_rate_factor_([^_]+))?", key)
+    if not m or key not in base:
+        raise ValueError(f"rescaled_set: {base.get('grade')} has no validation {key!r}; it has {sorted(k for k in base if k.startswith('validation'))}")
+    if m[1] is not None:
+        raise ValueError(f"rescaled_set: {key!r} changes the platens, which are the lab's (30 deg) in a calibration; only a rate factor moves a set")
+    p = paired_change(base, base[key])
+    if p is None:
+        raise ValueError(f"rescaled_set: {key!r} of {base.get('grade')} has fewer than two of the calibration's seeds to pair")
+    pred = {k: base["achieved"][k] * (1 + p[k][0] / 100) for k in ("fc", "ft", "E")}
+    r = _scaled_set(base, pred, None)
+    model = dict(base["model"])
+    if m[2] is not None:
+        setup, mat = _grade_setup(base), base["material"]
+        for t in P.TESTS:
+            rate = setup.fields(t, base["resolution"]["seeds"][0], mat["young"], mat["tensile_strength"])["strain_rate"] * float(m[2])
+            model[t] = dict(model.get(t, {}), strain_rate=rate)
+    return {"young": r["young"], "tensile_strength": r["tensile_strength"], "predicted": r["predicted"], "model": model, "paired": p}
+
+
 def paired_between(v0, v1):
     """Per-seed change of validation v1 against validation v0 (e.g. two rate factors) on the seeds both ran:
     paired_change with v0 in the place of the calibration, plus "seeds"; None if they share fewer than two seeds."""

@@ -86,12 +86,16 @@ COMMON = {"poisson": 0.2, "friction_angle": 30.0, "density": 2340.0}
 # A calibrated grade (calibration/<grade>.json) has Weibull-scattered bonds that break from the first steps, so that a
 # stress ends its fast start: Params.fast_start_load of the grade's lab strength (loading.onset_stress). It starts fast
 # only in the tests of CALIBRATED_FAST_START_TESTS, tradeoff.fs_grade_choice of `scripts/tradeoff.py --fast-start --grades
-# C20,C25,C30` (bench/tradeoff/fast_start_grades.md: 10 validation seeds per grade, each paired with its constant-rate
-# run): in splitting, ft moved by -0.6 to +0.2 % with 44-48 % fewer steps; in compression fc' fell by 2.3-3.8 %, because
-# the fast platens break bonds there: the damage of the first half of the load is rate-dependent. Elsewhere it runs at
-# the constant rate at which it was calibrated, unless --fast-start is given.
+# C20,C25,C30` (10 validation seeds per grade, each paired with its constant-rate run). Session 15's study of the 1/s
+# grades (bench/tradeoff/fast_start_grades.md): in splitting, ft moved by -0.6 to +0.2 % with 44-48 % fewer steps; in
+# compression fc' fell by 2.3-3.8 %, because the fast platens break bonds there: the damage of the first half of the load
+# is rate-dependent. Session 24's grades at 0.5/s, splitting again (`... --tests brazilian --out
+# bench/tradeoff/grades_rate0.5`, FS_GRADE_STUDIES): C25's ft fell by 1.8 % (paired -1.6 % +- 0.9 %), above half the
+# 2 %, so no test starts fast. A grade runs at the constant rate at which it was calibrated, unless --fast-start is given.
 FAST_START = 8.0
-CALIBRATED_FAST_START_TESTS = ("brazilian",)
+CALIBRATED_FAST_START_TESTS = ()
+# the fast start studies of the grades, newest first: a test's rows come from the newest study that ran it
+FS_GRADE_STUDIES = ("bench/tradeoff/grades_rate0.5/fast_start_grades.json", "bench/tradeoff/fast_start_grades.json")
 # Where the presets' fast start ends (Params.fast_start_until, the fraction of the bonds broken): tradeoff.fs_until_choice
 # of the same study in each test, the latest end of tradeoff.FS_UNTIL that kept every point within half the balanced
 # tolerance (session 15): 2e-3, ten times the first bonds' 2e-4 (Params' default, at which the study's earlier runs
@@ -430,8 +434,11 @@ def resolve(**kw):
         p.strain_limit = 0.01 if p.test == "compression" else 0.004
     _validate(p)
     if kw.get("strain_rate") is None:
-        # a rate the grade was calibrated at (its model holds it) is the basis, unless a preset is asked for
-        if preset is None and "strain_rate" in cal_model and p.law == "concrete":
+        # a rate the grade was calibrated at (its model holds it) is the basis at the damping it was calibrated at, unless a
+        # preset with a rate of its own is asked for (fast, balanced, accurate): the lab preset is a size, and scales the
+        # grade's rate to it. At another damping (calibration_note) the frame's preset gives the rate, as for any set
+        if ("strain_rate" in cal_model and p.law == "concrete" and p.calibration_note is None
+                and (preset is None or "strain_rate" not in preset_fields(preset, p.test, p.damping_frame))):
             _scale_rate(p, cal_model["strain_rate"], int(cal["n"] or PRESETS[DEFAULT_PRESET][p.test]["n"]), f"{p.grade}'s calibrated")
         else:
             _size_rate(p, preset or DEFAULT_PRESET)

@@ -573,7 +573,7 @@ per-step cost):
     txt.append(session4(rows, best, results))
     txt.append(session6(runs, rows))
     txt.append(session7(runs, rows))
-    txt.append(grade_goal())
+    txt.append(grade_goal(cal_dir=SESSION9_GRADES))
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "w") as f:
         f.write("".join(txt))
@@ -1411,6 +1411,10 @@ def session7(runs, rows, cand="conf1.0-signed-weibull1-cap2", n=10000):
     return "\n".join(lines) + "\n"
 
 
+# the grades of sessions 7-9 (at 1/s), whose check this report gives; the grade files since session 24 run at 0.5/s
+SESSION9_GRADES = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "calibration", "attempt-session9")
+
+
 def grade_goal(grade="C25", cal_dir=None):
     """Issue 10's goal checked on the calibrated grade itself (calibration/<grade>.json, capped ends; session 7), from the
     calibration's kept runs: per seed fc' against frictional (30 deg) and frictionless platens, ft, fc'/ft, E, and whether
@@ -1433,7 +1437,7 @@ def grade_goal(grade="C25", cal_dir=None):
     both = [x for x in rows if x[2] is not None]
     m = r["model"]
     lines = ["", f"## Issue 10's goal on the calibrated {grade} grade (sessions 7-9)", "",
-             f"`calibration/{grade}.json`: the paper's law with signed confinement (beta {m.get('confinement_factor', 0):.4f}), Weibull scatter "
+             f"`{os.path.relpath(path, os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))}`: the paper's law with signed confinement (beta {m.get('confinement_factor', 0):.4f}), Weibull scatter "
              f"(m {m.get('weibull_modulus', 0):g}) and capped ends (h {m.get('end_cap', 0):g}, compression only), young "
              f"{r['material']['young'] / 1e9:.2f} GPa, T = C = {r['material']['tensile_strength'] / 1e6:.3f} MPa, n {r['resolution']['n']}, the balanced "
              "preset's loading. Platens: FrictMat walls of E 200 GPa, friction 30 deg (the calibration's) or 0 deg (compression); "

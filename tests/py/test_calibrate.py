@@ -76,10 +76,11 @@ def test_the_grades_load_their_calibration_and_provisional_pins_the_paper_law(gr
         assert p.calibrated and p.n == cal["resolution"]["n"]
         assert (p.young, p.tensile_strength, p.cohesion) == tuple(cal["material"][k] for k in ("young", "tensile_strength", "cohesion"))
         # the compression test takes the whole model; the splitting test all but the compression-only options
-        # (end caps: its specimen has bearing strips, no cut ends), which stay at their defaults there
-        given = {k: v for k, v in cal["model"].items() if test == "compression" or k not in P.COMPRESSION_ONLY}
+        # (end caps: its specimen has bearing strips, no cut ends), which stay at their defaults there; a test's own
+        # fields (its rate, held under its name) go to that test
+        given = P.for_test(cal["model"], test)
         assert {k: getattr(p, k) for k in given} == given
-        assert all(getattr(p, k) == getattr(P.Params(), k) for k in set(cal["model"]) - set(given))
+        assert all(getattr(p, k) == getattr(P.Params(), k) for k in set(cal["model"]) - set(given) - set(P.TESTS))
     q = P.resolve(test="brazilian", grade=grade, calibration="provisional")
     assert not q.calibrated and P.law_options_on(q) == {}
     assert (q.young, q.tensile_strength) == (P.PROVISIONAL[grade]["young"], P.PROVISIONAL[grade]["tensile_strength"])
@@ -224,11 +225,11 @@ def test_calibrate_py_refuses_a_rate_factor_or_base_out_of_place(args, message):
 
 def test_a_calibration_loads_at_the_rate_its_grade_will_run_at():
     """At the balanced preset's n 2000 the calibration keeps its 1/s (the run keys of calibration/runs/ stay valid);
-    at n 10000 it loads at 0.382/s = 5^-0.598, the rate a run of the calibrated grade at its n 10000 gets."""
+    at n 10000 it loads at 0.382/s = 5^-0.598, the rate a run of a set that holds no rate of its own gets at n 10000."""
     assert C.Setup().fields("compression", 1, 27e9, 3.8e6)["strain_rate"] == 1.0
     big = C.Setup(n=10000)
     assert big.fields("compression", 1, 27e9, 3.8e6)["strain_rate"] == 0.382
-    assert big.fields("compression", 1, 27e9, 3.8e6)["strain_rate"] == P.resolve(test="compression", n=10000).strain_rate
+    assert big.fields("compression", 1, 27e9, 3.8e6)["strain_rate"] == P.resolve(test="compression", n=10000, calibration="provisional").strain_rate
 
 
 def test_kept_run_finds_the_calibrations_runs_and_names_the_command_for_a_missing_one():
@@ -266,8 +267,8 @@ def test_a_grade_calibrated_at_another_damping_loads_at_that_damping(tmp_path, m
             assert p.calibrated and p.young == 25e9 and (p.damping_frame, p.damping) == ("affine", 0.2)
             assert p.calibration == str(folder) and p.calibration_note is None
         assert (c.strain_rate, c.fast_start) == (2.0, 1.0) and (b.strain_rate, b.fast_start) == (1.0, 1.0)
-    # the default calibration's splitting test keeps its fast start (CALIBRATED_FAST_START_TESTS)
-    assert P.resolve(test="brazilian").fast_start == 8.0
+    # the default calibration's tests start fast only where CALIBRATED_FAST_START_TESTS says (none since session 24)
+    assert P.resolve(test="brazilian").fast_start == (8.0 if "brazilian" in P.CALIBRATED_FAST_START_TESTS else 1.0)
     other = P.resolve(test="compression", damping_frame="affine", damping=0.3)
     assert other.young == 26e9 and "calibrated at absolute damping 0.4, not at affine 0.3" in other.calibration_note
     assert "calibrated dampings: absolute 0.4, affine 0.2" in other.calibration_note
@@ -427,3 +428,38 @@ def test_two_validations_are_paired_on_the_seeds_both_ran(tmp_path):
     assert r.returncode == 0 and "C25: rate x 0.25 against rate x 0.5 on seeds 2,3: fc' +0.0 % ± 5.0 %, ft +0.0 % ± 0.0 %, E +2.0 % ± 0.0 %" in r.stdout
     r = run("validation,validation_rate_factor_0.25")
     assert r.returncode != 0 and "has no validation 'validation'" in r.stderr
+
+
+def test_rescaled_set_moves_a_grade_to_its_validations_rates_by_the_paired_change(tmp_path):
+    """By hand: the calibration (seeds 1-4) has fc' 30, ft 1.25, E 25 at Ec 25 GPa, T 3 MPa; its validation at half the
+    rates ran seeds 1-2 with fc' 27, 26 against 30, 30 (-10 %, -13.33 %: mean -11.67 %) and ft 1.125 (-10 %), E 25.
+    Moved by the paired change: fc' 30 x 0.88333 = 26.5, ft 1.125, E 25. The targets 29.15 and 1.2375 are both 1.1 x
+    those, so T = 3.3 MPa hits both, and Ec stays 25 GPa. The rates: the balanced preset's 1/s in compression (the
+    grade holds none) and the grade's own 0.5/s in splitting, each halved. scripts/calibrate.py --rescale prints it."""
+    import json
+    import os
+    import subprocess
+
+    base = {"grade": "C25", "resolution": {"n": 2000, "seeds": [1, 2, 3, 4]},
+            "material": {"young": 25e9, "tensile_strength": 3e6, "cohesion": 3e6},
+            "model": {"confinement_factor": 1.0, "brazilian": {"strain_rate": 0.5}},
+            "per_seed": {"fc": [30.0] * 4, "ft": [1.25] * 4, "E": [25.0] * 4}, "achieved": {"fc": 30.0, "ft": 1.25, "E": 25.0},
+            "target": {"fc_MPa": 29.15, "ft_MPa": 1.2375, "E_GPa": 25.0, "fc_over_ft": 29.15 / 1.2375},
+            "validation_rate_factor_0.5": {"seeds": [1, 2], "per_seed": {"fc": [27.0, 26.0], "ft": [1.125, 1.125], "E": [25.0, 25.0]}}}
+    r = C.rescaled_set(base, "validation_rate_factor_0.5")
+    assert r["tensile_strength"] == pytest.approx(3.3e6, rel=1e-12) and r["young"] == pytest.approx(25e9, rel=1e-12)
+    assert r["predicted"]["fc"] == pytest.approx(29.15, rel=1e-12) and r["predicted"]["ft"] == pytest.approx(1.2375, rel=1e-12)
+    assert r["model"] == {"confinement_factor": 1.0, "compression": {"strain_rate": 0.5}, "brazilian": {"strain_rate": 0.25}}
+    with pytest.raises(ValueError, match="has no validation 'validation_rate_factor_0.25'"):
+        C.rescaled_set(base, "validation_rate_factor_0.25")
+    with pytest.raises(ValueError, match="changes the platens"):
+        C.rescaled_set(dict(base, validation_platen_friction_0=base["validation_rate_factor_0.5"]), "validation_platen_friction_0")
+    (tmp_path / "C25.json").write_text(json.dumps(base))
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "calibrate.py")
+    out = subprocess.run(["/usr/bin/python3", path, "--grades", "C25", "--rescale", "validation_rate_factor_0.5", "--out", str(tmp_path)],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    import re
+    y, t = (float(re.search(rf"--{k} (\S+)", out.stdout)[1]) for k in ("young0", "tensile0"))
+    assert y == pytest.approx(25e9, rel=1e-12) and t == pytest.approx(3.3e6, rel=1e-12)
+    assert '"compression": {"strain_rate": 0.5}' in out.stdout and '"brazilian": {"strain_rate": 0.25}' in out.stdout

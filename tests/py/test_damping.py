@@ -243,7 +243,7 @@ def test_a_larger_specimen_with_the_affine_damping_gets_its_own_exponent():
 
     p = P.resolve(test="compression", n=10000, damping_frame="affine")
     assert p.strain_rate == 0.785 and "^-0.581 (affine damping)" in p.strain_rate_source
-    assert P.resolve(test="compression", n=10000).strain_rate == 0.382
+    assert P.resolve(test="compression", n=10000, calibration="provisional").strain_rate == 0.382
     # splitting: the affine study's n^-0.640 (over 1,000-10,000 spheres), steeper than NewtonIntegrator's n^-0.481:
     # 5^-0.640 = 0.3569 /s against 0.461 /s
     assert P.resolve(test="brazilian", n=10000, damping_frame="affine").strain_rate == 0.357

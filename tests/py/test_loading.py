@@ -210,13 +210,13 @@ def test_a_calibrated_grade_starts_fast_only_where_measured():
     cal = os.path.join(P.calibration_dir(), "C25.json")
     if not os.path.isfile(cal):
         pytest.skip("no calibration/C25.json")
-    assert P.CALIBRATED_FAST_START_TESTS == ("brazilian",)
+    assert P.CALIBRATED_FAST_START_TESTS == ()  # session 24: at 0.5/s the splitting test's fast start took 1.8 % off C25's ft
     p = P.resolve(test="compression", grade="C25")
     assert p.calibrated and p.fast_start == 1.0 and p.fast_start_source is None
     assert P.resolve(test="compression", grade="C25", fast_start=8.0).fast_start == 8.0
     b = P.resolve(test="brazilian", grade="C25")
-    assert b.calibrated and b.weibull_modulus > 0 and b.fast_start == P.FAST_START and b.fast_start_source == "the balanced preset"
-    assert P.resolve(test="brazilian", grade="C25", fast_start=1.0).fast_start == 1.0
+    assert b.calibrated and b.weibull_modulus > 0 and b.fast_start == 1.0 and b.fast_start_source is None
+    assert P.resolve(test="brazilian", grade="C25", fast_start=8.0).fast_start == 8.0
     q = P.resolve(test="compression", grade="C25", calibration="provisional")
     assert q.fast_start == P.FAST_START and q.fast_start_source == "the balanced preset"
     assert P.resolve(test="compression", grade="C25", calibration="provisional", preset="accurate").fast_start_source == "the accurate preset"
@@ -274,15 +274,21 @@ def test_calibrated_fast_start_study_pairs_seeds_by_hand():
 
 
 def test_calibrated_fast_start_tests_match_the_kept_study():
-    """params.CALIBRATED_FAST_START_TESTS is tradeoff.fs_grade_choice of the kept study (bench/tradeoff/fast_start_grades.json)
-    at the balanced preset's 2 %, over all three grades and both tests."""
+    """params.CALIBRATED_FAST_START_TESTS is tradeoff.fs_grade_choice of the kept studies (params.FS_GRADE_STUDIES: each
+    test's rows from the newest study that ran it; session 24's grades in splitting, session 15's in compression) at the
+    balanced preset's 2 %, over all three grades and both tests."""
     import json
 
     from yade_concrete import tradeoff as T
 
-    path = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "bench", "tradeoff", "fast_start_grades.json")
-    with open(path) as f:
-        rows = json.load(f)
+    repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    rows = []
+    for study in P.FS_GRADE_STUDIES:
+        with open(os.path.join(repo, study)) as f:
+            kept = json.load(f)
+        done = {r["test"] for r in rows}
+        rows += [r for r in kept if r["test"] not in done]
+    assert {r["test"] for r in json.load(open(os.path.join(repo, P.FS_GRADE_STUDIES[0])))} == {"brazilian"}
     assert {(r["grade"], r["test"]) for r in rows if r["fast_start"] == P.FAST_START and r["load"] == 0.5} == \
         {(g, t) for g in P.GRADES for t in P.TESTS}
     assert all(len(r["seeds"]) >= 10 for r in rows)

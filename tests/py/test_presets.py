@@ -10,11 +10,13 @@ def test_default_is_balanced(test):
     for k, v in P.PRESETS["balanced"][test].items():
         assert getattr(p, k) == v, k
     # a calibrated grade too, but at a constant rate (as it was calibrated) in the tests where a fast start moved its
-    # strength (test_loading.py)
+    # strength (test_loading.py), and at the rate it was calibrated at where its model holds one (session 24: the
+    # default grades at 0.5/s in both tests, at their calibrated n)
     q = P.resolve(test=test)
+    held = P.for_test(P._calibration(q.grade)["model"], test)
     for k, v in P.PRESETS["balanced"][test].items():
         constant = k == "fast_start" and q.calibrated and test not in P.CALIBRATED_FAST_START_TESTS
-        assert getattr(q, k) == (1.0 if constant else v), k
+        assert getattr(q, k) == (1.0 if constant else held.get(k, v)), k
 
 
 @pytest.mark.parametrize("test", P.TESTS)
@@ -110,19 +112,39 @@ def test_a_larger_specimen_gets_the_preset_rate_scaled_by_the_measured_exponent(
     # balanced: 1/s at n 2000; at n 10000 1/s was +6.4 % on fc' against 0.125/s (bench/tradeoff/quasi_static.md), the
     # rule gives 5^-0.598 = exp(-0.598 ln 5) = 0.3820 /s; accurate (0.25/s at n 4000) at n 10000:
     # 0.25 * 2.5^-0.598 = 0.1445 /s
+    prov = dict(calibration="provisional")  # the preset's rate: a calibrated grade holds its own (below)
     assert P.QS_RATE_EXPONENT["compression"] == -0.598
-    p = P.resolve(test="compression", n=10000)
+    p = P.resolve(test="compression", n=10000, **prov)
     assert p.strain_rate == 0.382 and "scaled to n 10000" in p.strain_rate_source
-    assert P.resolve(test="compression", preset="accurate", n=10000).strain_rate == 0.145
+    assert P.resolve(test="compression", preset="accurate", n=10000, **prov).strain_rate == 0.145
     # splitting: its own exponent (bench/tradeoff/quasi_static_brazilian.md), 5^-0.481 = 0.4611 /s
     assert P.QS_RATE_EXPONENT["brazilian"] == -0.481
-    assert P.resolve(test="brazilian", n=10000).strain_rate == 0.461
+    assert P.resolve(test="brazilian", n=10000, **prov).strain_rate == 0.461
     # the lab cylinder: 0.6 (pi/4) D^2 (2D) / (4/3 pi R^3) = 0.225 * 75^3 = 94,922 spheres; (94922 / 2000)^-0.598 = 0.0994
-    assert P.resolve(test="compression", preset="lab").strain_rate == 0.0994
+    assert P.resolve(test="compression", preset="lab", **prov).strain_rate == 0.0994
+
+
+def test_a_calibrated_grade_scales_its_own_rate_and_the_lab_preset_keeps_it():
+    """The default grades hold 0.5/s in both tests at n 2000 (session 24), and the same rule scales it: by hand 0.5 x
+    5^-0.598 = 0.1910 and 0.5 x 5^-0.481 = 0.2306 /s at n 10000; the lab preset is a size, so it scales the grade's rate
+    too: 0.5 x 47.461^-0.598 = 0.0497 /s for the 94,922-sphere cylinder, 0.5 x 11.865^-0.481 = 0.152 /s for its
+    23,730-sphere splitting slice (0.225 x 75^3 / 4); a preset with a rate of its own (fast: 2/s) wins."""
+    for grade in P.GRADES:
+        cal = P._calibration(grade)
+        assert all(P.for_test(cal["model"], t)["strain_rate"] == 0.5 for t in P.TESTS) and cal["n"] == 2000
+        assert P.resolve(test="compression", grade=grade).strain_rate == 0.5
+        p = P.resolve(test="compression", grade=grade, n=10000)
+        assert p.strain_rate == 0.191 and f"{grade}'s calibrated 0.5/s at n 2000 scaled to n 10000" in p.strain_rate_source
+        assert P.resolve(test="brazilian", grade=grade, n=10000).strain_rate == 0.231
+        assert P.resolve(test="compression", grade=grade, preset="lab").strain_rate == 0.0497
+        assert P.resolve(test="brazilian", grade=grade, preset="lab").strain_rate == 0.152
+        assert P.resolve(test="compression", grade=grade, preset="fast").strain_rate == 2.0
 
 
 def test_a_smaller_specimen_and_an_explicit_rate_keep_their_rate():
-    assert P.resolve(test="compression", n=1000).strain_rate == 1.0  # never faster than measured at the preset's n
+    prov = dict(calibration="provisional")
+    assert P.resolve(test="compression", n=1000, **prov).strain_rate == 1.0  # never faster than measured at the preset's n
+    assert P.resolve(test="compression", n=1000).strain_rate == 0.5  # the grade's own
     assert P.resolve(test="brazilian", preset="fast", n=500).strain_rate == 2.0
     p = P.resolve(test="compression", n=10000, strain_rate=0.7)
     assert p.strain_rate == 0.7 and p.strain_rate_source is None
@@ -287,5 +309,8 @@ def test_default_bench_compares_the_default_command_against_other_options():
     (row,) = m.summarize(runs)
     assert row["default"]["wall_s"] == 4.0 and row["against"]["wall_s"] == 2.0 and row["ratio"] == 0.5
     assert (row["default"]["steps"], row["against"]["steps"]) == (6000, 2600)
-    r = subprocess.run(["/usr/bin/python3", path, "--against", ""], capture_output=True, text=True)
+    r = subprocess.run(["/usr/bin/python3", path, "--tests", "brazilian", "--against", ""], capture_output=True, text=True)
     assert r.returncode != 0 and "--against is empty" in r.stderr
+    # no test starts fast by default since session 24: without --tests there is nothing to compare against a constant rate
+    r = subprocess.run(["/usr/bin/python3", path], capture_output=True, text=True)
+    assert r.returncode != 0 and "give --tests" in r.stderr

@@ -328,9 +328,12 @@ def validation_key(platen_friction=None, rate_factor=None):
     return key + ("" if rate_factor is None else f"_rate_factor_{rate_factor:g}")
 
 
+VALIDATION_KEY = re.compile(r"validation(?:_platen_friction_([^_]+))?(?:_rate_factor_([^_]+))?")  # validation_key's: (platens, rate factor)
+
+
 def validation_name(key):
     """A validation's name in validation_md's table, from its validation_key: 'validation', 'platens 0 deg', 'rate x 0.25'."""
-    m = re.fullmatch(r"validation(?:_platen_friction_([^_]+))?(?:_rate_factor_([^_]+))?", key)
+    m = VALIDATION_KEY.fullmatch(key)
     if not m:
         raise ValueError(f"validation_name: {key!r} is not a validation_key")
     return ", ".join(([f"platens {m[1]} deg"] if m[1] else []) + ([f"rate x {m[2]}"] if m[2] else [])) or "validation"
@@ -361,7 +364,7 @@ def rescaled_set(base, key):
     change (paired_change, on the seeds both ran), T by scale_material's least squares and Ec by E (_scaled_set), the
     model's shape unchanged. A rate factor goes into the model as each test's own rate (params.for_test), the rate the
     validation ran. Returns {young, tensile_strength, predicted: {fc, ft, E}, model, paired}."""
-    m = re.fullmatch(r"validation(?:_platen_friction_([^_]+))?(?:_rate_factor_([^_]+))?", key)
+    m = VALIDATION_KEY.fullmatch(key)
     if not m or key not in base:
         raise ValueError(f"rescaled_set: {base.get('grade')} has no validation {key!r}; it has {sorted(k for k in base if k.startswith('validation'))}")
     if m[1] is not None:

@@ -1412,7 +1412,7 @@ def session7(runs, rows, cand="conf1.0-signed-weibull1-cap2", n=10000):
 
 
 # the grades of sessions 7-9 (at 1/s), whose check this report gives; the grade files since session 24 run at 0.5/s
-SESSION9_GRADES = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "calibration", "attempt-session9")
+SESSION9_GRADES = os.path.join(REPO, "calibration", "attempt-session9")
 
 
 def grade_goal(grade="C25", cal_dir=None):
@@ -1437,7 +1437,7 @@ def grade_goal(grade="C25", cal_dir=None):
     both = [x for x in rows if x[2] is not None]
     m = r["model"]
     lines = ["", f"## Issue 10's goal on the calibrated {grade} grade (sessions 7-9)", "",
-             f"`{os.path.relpath(path, os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))}`: the paper's law with signed confinement (beta {m.get('confinement_factor', 0):.4f}), Weibull scatter "
+             f"`{os.path.relpath(path, REPO)}`: the paper's law with signed confinement (beta {m.get('confinement_factor', 0):.4f}), Weibull scatter "
              f"(m {m.get('weibull_modulus', 0):g}) and capped ends (h {m.get('end_cap', 0):g}, compression only), young "
              f"{r['material']['young'] / 1e9:.2f} GPa, T = C = {r['material']['tensile_strength'] / 1e6:.3f} MPa, n {r['resolution']['n']}, the balanced "
              "preset's loading. Platens: FrictMat walls of E 200 GPa, friction 30 deg (the calibration's) or 0 deg (compression); "

@@ -75,18 +75,23 @@ def main():
             raise ValueError
     except ValueError:
         sys.exit(f"calibrate.py: error: --model must be a JSON object of Params fields, got {a.model!r}")
+    def read_grade(g, flag):
+        # <grade>.json of --out (or calibration/), for a flag that reads calibrations; a missing or bad file ends the run
+        path = os.path.join(a.out or C.CAL_DIR, f"{g}.json")
+        try:
+            with open(path) as f:
+                return path, json.load(f)
+        except (OSError, ValueError) as e:
+            sys.exit(f"calibrate.py: error: {flag} {g}: {e}")
+
     if a.paired:
         keys = a.paired.split(",")
         if len(keys) != 2:
             sys.exit(f"calibrate.py: error: --paired takes two validation keys, KEY0,KEY1, got {a.paired!r}")
         for g in a.grades.split(","):
-            path = os.path.join(a.out or C.CAL_DIR, f"{g}.json")
+            path, r = read_grade(g, "--paired")
             try:
-                with open(path) as f:
-                    r = json.load(f)
                 v0, v1 = (r[k] for k in keys)
-            except (OSError, ValueError) as e:
-                sys.exit(f"calibrate.py: error: --paired {g}: {e}")
             except KeyError as e:
                 sys.exit(f"calibrate.py: error: --paired {g}: {path} has no validation {e}; it has {sorted(k for k in r if k.startswith('validation'))}")
             p = C.paired_between(v0, v1)
@@ -97,12 +102,10 @@ def main():
         return
     if a.rescale:
         for g in a.grades.split(","):
-            path = os.path.join(a.out or C.CAL_DIR, f"{g}.json")
+            base = read_grade(g, "--rescale")[1]
             try:
-                with open(path) as f:
-                    base = json.load(f)
                 r = C.rescaled_set(base, a.rescale)
-            except (OSError, ValueError) as e:
+            except ValueError as e:
                 sys.exit(f"calibrate.py: error: --rescale {g}: {e}")
             pr, res = r["predicted"], base["resolution"]
             print(f"{g}: {C.validation_name(a.rescale)}, paired {C.paired_text(r['paired'])}; young {r['young']!r}, T {r['tensile_strength']!r} "

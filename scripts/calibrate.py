@@ -17,7 +17,9 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--grades", default="C20,C25,C30")
-    ap.add_argument("--n", type=int, default=2000, help="resolution (default 2000: the balanced preset, bench/README.md)")
+    ap.add_argument("--n", type=int, default=None,
+                    help="resolution (default 2000: the balanced preset, bench/README.md); with --validate: the grades at this n instead "
+                         "of their calibration's, their own rates scaled to it as a run of the grade at n gets them (writes 'validation_nN')")
     ap.add_argument("--seeds", default="1,2,3")
     ap.add_argument("--shape-seeds", default=None, help="seeds of the shape solve and the scaling run (default: all of --seeds)")
     ap.add_argument("--model", default="{}", help="law options held fixed, as JSON of Params fields")
@@ -141,12 +143,14 @@ def main():
         return
     if (a.shape is None) != (a.bracket is None):
         sys.exit("calibrate.py: error: --shape and --bracket go together")
-    setup = C.Setup(n=a.n, seeds=tuple(int(s) for s in a.seeds.split(",")), model=model, shape=a.shape,
+    if a.n is not None and a.n <= 0:
+        sys.exit(f"calibrate.py: error: --n {a.n}: a number of particles, > 0")
+    setup = C.Setup(n=a.n or C.Setup.n, seeds=tuple(int(s) for s in a.seeds.split(",")), model=model, shape=a.shape,
                     bracket=tuple(float(x) for x in a.bracket.split(",")) if a.bracket else None,
                     cohesion_over_tensile=a.cohesion_over_tensile, young0=a.young0, tensile0=a.tensile0, refine=a.refine, tol_pct=a.tol_pct,
                     refine_bracket=tuple(float(x) for x in a.refine_bracket.split(",")) if a.refine_bracket else None,
                     shape_seeds=tuple(int(s) for s in a.shape_seeds.split(",")) if a.shape_seeds else None,
-                    platen_friction=a.platen_friction, rate_factor=a.rate_factor)
+                    platen_friction=a.platen_friction, rate_factor=a.rate_factor, validate_n=a.n if a.validate else None)
     if a.rate_factor is not None and not (a.validate and 0 < a.rate_factor < float("inf")):
         sys.exit(f"calibrate.py: error: --rate-factor {a.rate_factor:g}: a positive factor that goes with --validate (it checks a calibrated set at other rates)")
     if a.platen_friction is not None and not a.validate:
@@ -159,24 +163,26 @@ def main():
     results = []
     if a.validate:
         seeds = tuple(int(s) for s in a.validate.split(","))
-        key = C.validation_key(a.platen_friction, a.rate_factor)
+        by_key = {}
         for g in a.grades.split(","):
             path = os.path.join(a.out or C.CAL_DIR, f"{g}.json")
             if not os.path.isfile(path):
                 sys.exit(f"calibrate.py: error: --validate: no calibration {path} (run the calibration first)")
             with open(path) as f:
                 r = json.load(f)
+            key = C.validation_key(a.platen_friction, a.rate_factor, C.validated_n(r, setup))
             v = C.validate(r, seeds, setup)
             with open(path) as f:  # read again: another validation of this grade may have written its key meanwhile
                 r = json.load(f)
             r[key] = v
             C.write_grade(r, path)
-            results.append(r)
+            by_key.setdefault(key, []).append(r)
             name = C.validation_name(key)
             paired = "".join(f", {n} {v['paired_pct'][k][0]:+.1f} ± {v['paired_pct'][k][1]:.1f} % paired" for k, n in (("fc", "fc'"), ("ft", "ft"))) if "paired_pct" in v else ""
             print(f"{g} on seeds {a.validate}{'' if name == 'validation' else ', ' + name}: fc' {v['achieved']['fc']:.2f} ({v['error_pct']['fc']:+.1f} %), ft {v['achieved']['ft']:.3f} "
                   f"({v['error_pct']['ft']:+.1f} %), E {v['achieved']['E']:.1f} GPa ({v['error_pct']['E']:+.1f} %){paired}", flush=True)
-        output.write_atomic(os.path.join(a.out or C.CAL_DIR, f"{key}.md"), C.validation_md(results, " ".join(sys.argv), key))
+        for key, results in by_key.items():
+            output.write_atomic(os.path.join(a.out or C.CAL_DIR, f"{key}.md"), C.validation_md(results, " ".join(sys.argv), key))
         return
     for g in a.grades.split(","):
         r = C.calibrate(g, setup, a.E_target_GPa)

@@ -20,7 +20,6 @@ import hashlib
 import json
 import math
 import os
-import re
 import statistics
 import time
 
@@ -99,6 +98,8 @@ class Setup:
     refine_bracket: tuple = None  # (lo, hi) of the shape in the refinement rounds (None: bracket)
     platen_friction: float = None  # compression platens [deg] (None: Params' default, 30, and not in the run keys); splitting unchanged
     rate_factor: float = None  # both tests at this multiple of the balanced preset's rate (None: 1, and not in the run keys)
+    rate_basis_n: int = None  # the n the model's own rates hold at (None: n); at another n they are scaled by the size rule, as params.resolve scales a grade's
+    validate_n: int = None  # with validate: the grade run at this n instead of its calibration's (validation_key's "_n<N>")
 
     def fields(self, test, seed, young, tensile, shape_value=None):
         # the loading of the balanced preset, pinned in the fields (and so in the run keys of calibration/runs/), its
@@ -113,7 +114,10 @@ class Setup:
         f = dict(test=test, grade="C25", n=self.n, seed=seed, young=young, tensile_strength=tensile,
                  cohesion=self.cohesion_over_tensile * tensile)
         f.update(loading)
-        f.update(P.for_test(self.model, test))  # a rate of the model's own (e.g. {"brazilian": {"strain_rate": 0.5}}) wins
+        own = P.for_test(self.model, test)  # a rate of the model's own (e.g. {"brazilian": {"strain_rate": 0.5}}) wins, at another n scaled
+        if "strain_rate" in own and self.rate_basis_n is not None:
+            own["strain_rate"] = P.size_scaled_rate(own["strain_rate"], self.rate_basis_n, self.n, test, frame, alpha)
+        f.update(own)
         if self.rate_factor is not None:
             f["strain_rate"] *= self.rate_factor
         if self.shape:
@@ -320,23 +324,22 @@ def calibrate(grade, setup, E_target=None):
     }
 
 
-def validation_key(platen_friction=None, rate_factor=None):
+def validation_key(platen_friction=None, rate_factor=None, n=None):
     """Where a <grade>.json keeps a validation: "validation", or against other compression platens
     "validation_platen_friction_<deg>" (e.g. frictionless: validation_platen_friction_0), or at another multiple of the
-    calibrated rates "validation_rate_factor_<f>" (both: validation_platen_friction_<deg>_rate_factor_<f>)."""
-    key = "validation" + ("" if platen_friction is None else f"_platen_friction_{platen_friction:g}")
+    calibrated rates "validation_rate_factor_<f>" (both: validation_platen_friction_<deg>_rate_factor_<f>), or at
+    another resolution than the calibration's "validation_n<N>" (first: validation_n10000_rate_factor_0.5)."""
+    key = "validation" + ("" if n is None else f"_n{n:d}") + ("" if platen_friction is None else f"_platen_friction_{platen_friction:g}")
     return key + ("" if rate_factor is None else f"_rate_factor_{rate_factor:g}")
 
 
-VALIDATION_KEY = re.compile(r"validation(?:_platen_friction_([^_]+))?(?:_rate_factor_([^_]+))?")  # validation_key's: (platens, rate factor)
-
-
 def validation_name(key):
-    """A validation's name in validation_md's table, from its validation_key: 'validation', 'platens 0 deg', 'rate x 0.25'."""
-    m = VALIDATION_KEY.fullmatch(key)
+    """A validation's name in validation_md's table, from its validation_key: 'validation', 'platens 0 deg', 'rate x 0.25',
+    'n 10000'."""
+    m = P.VALIDATION_KEY.fullmatch(key)
     if not m:
         raise ValueError(f"validation_name: {key!r} is not a validation_key")
-    return ", ".join(([f"platens {m[1]} deg"] if m[1] else []) + ([f"rate x {m[2]}"] if m[2] else [])) or "validation"
+    return ", ".join(([f"n {m[1]}"] if m[1] else []) + ([f"platens {m[2]} deg"] if m[2] else []) + ([f"rate x {m[3]}"] if m[3] else [])) or "validation"
 
 
 def paired_change(result, v):
@@ -364,10 +367,12 @@ def rescaled_set(base, key):
     change (paired_change, on the seeds both ran), T by scale_material's least squares and Ec by E (_scaled_set), the
     model's shape unchanged. A rate factor goes into the model as each test's own rate (params.for_test), the rate the
     validation ran. Returns {young, tensile_strength, predicted: {fc, ft, E}, model, paired}."""
-    m = VALIDATION_KEY.fullmatch(key)
+    m = P.VALIDATION_KEY.fullmatch(key)
     if not m or key not in base:
         raise ValueError(f"rescaled_set: {base.get('grade')} has no validation {key!r}; it has {sorted(k for k in base if k.startswith('validation'))}")
     if m[1] is not None:
+        raise ValueError(f"rescaled_set: {key!r} ran at another resolution, with other packings: a set is calibrated at its own n; only a rate factor moves a set")
+    if m[2] is not None:
         raise ValueError(f"rescaled_set: {key!r} changes the platens, which are the lab's (30 deg) in a calibration; only a rate factor moves a set")
     p = paired_change(base, base[key])
     if p is None:
@@ -375,10 +380,10 @@ def rescaled_set(base, key):
     pred = {k: base["achieved"][k] * (1 + p[k][0] / 100) for k in ("fc", "ft", "E")}
     r = _scaled_set(base, pred, None)
     model = dict(base["model"])
-    if m[2] is not None:
+    if m[3] is not None:
         setup, mat = _grade_setup(base), base["material"]
         for t in P.TESTS:
-            rate = setup.fields(t, base["resolution"]["seeds"][0], mat["young"], mat["tensile_strength"])["strain_rate"] * float(m[2])
+            rate = setup.fields(t, base["resolution"]["seeds"][0], mat["young"], mat["tensile_strength"])["strain_rate"] * float(m[3])
             model[t] = dict(model.get(t, {}), strain_rate=rate)
     return {"young": r["young"], "tensile_strength": r["tensile_strength"], "predicted": r["predicted"], "model": model, "paired": p}
 
@@ -393,10 +398,18 @@ def paired_between(v0, v1):
 
 
 def _grade_setup(result, setup=None):
-    # the grade's whole model (its shape value included) held fixed; runs_dir, platens and the rest from setup
-    mat = result["material"]
-    return dataclasses.replace(setup or Setup(), model=dict(result["model"]), shape=None, bracket=None, n=result["resolution"]["n"],
+    # the grade's whole model (its shape value included) held fixed at its calibration's n, or at setup.validate_n with its
+    # own rates scaled to that n; runs_dir, platens and the rest from setup
+    mat, n0 = result["material"], result["resolution"]["n"]
+    setup = setup or Setup()
+    return dataclasses.replace(setup, model=dict(result["model"]), shape=None, bracket=None, n=setup.validate_n or n0, rate_basis_n=n0,
                                cohesion_over_tensile=mat["cohesion"] / mat["tensile_strength"])
+
+
+def validated_n(result, setup):
+    """The n of a validation of result with setup that differs from the calibration's (its validation_key's n), else None."""
+    n = setup.validate_n if setup is not None else None
+    return None if n in (None, result["resolution"]["n"]) else n
 
 
 def kept_run(result, test, seed, platen_friction=None, runs_dir=None):
@@ -416,7 +429,8 @@ def kept_run(result, test, seed, platen_friction=None, runs_dir=None):
 def validate(result, seeds, setup=None):
     """The calibrated set of `result` (a <grade>.json) run on other packing seeds than it was solved on (an
     out-of-sample check of the match), or with setup.platen_friction on other compression platens.
-    With other platens or setup.rate_factor, on seeds among the calibration's, it adds "paired_pct" (paired_change).
+    With other platens or setup.rate_factor, on seeds among the calibration's at its n, it adds "paired_pct" (paired_change);
+    at another n (setup.validate_n: other packings) it pairs with nothing, and paired_between pairs two such validations.
     Returns {"seeds", "per_seed", "achieved", "error_pct", "seed_spread_pct", "runs_wall_s"[, "paired_pct"]}."""
     mat = result["material"]
     fin = measure(_grade_setup(result, setup), mat["young"], mat["tensile_strength"], None, tuple(seeds))
@@ -425,7 +439,7 @@ def validate(result, seeds, setup=None):
          "achieved": {k: fin[k + "_mean"] for k in ("fc", "ft", "E")} | {"fc_over_ft": fin["ratio_mean"]},
          "error_pct": _errors(fin, tg, tg["E_GPa"]), "seed_spread_pct": {k: fin[k + "_spread_pct"] for k in ("fc", "ft", "E")},
          "runs_wall_s": fin["wall"]}
-    if setup is not None and (setup.platen_friction is not None or setup.rate_factor is not None):
+    if setup is not None and (setup.platen_friction is not None or setup.rate_factor is not None) and validated_n(result, setup) is None:
         paired = paired_change(result, v)
         if paired:
             v["paired_pct"] = paired
@@ -445,7 +459,8 @@ def validation_md(results, command, key="validation"):
     for r in results:
         t = r["target"]
         name_v = validation_name(key)
-        for name, d in (("calibration", {"seeds": r["resolution"]["seeds"], **{k: r[k] for k in ("achieved", "error_pct", "seed_spread_pct")}}),
+        own = "calibration" + (f", n {r['resolution']['n']}" if P.VALIDATION_KEY.fullmatch(key)[1] else "")
+        for name, d in ((own, {"seeds": r["resolution"]["seeds"], **{k: r[k] for k in ("achieved", "error_pct", "seed_spread_pct")}}),
                         (name_v, r.get(key))):
             if not d:
                 continue

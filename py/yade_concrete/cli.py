@@ -89,8 +89,9 @@ def main(test, argv=None):
         print(f"{test}.py: error: {e}", file=sys.stderr)
         sys.exit(2)
     p.out = out
-    if p.calibration_note:
-        print(f"[yade-concrete] note: {p.calibration_note}", flush=True)
+    for note in (p.calibration_note, p.size_note):
+        if note:
+            print(f"[yade-concrete] note: {note}", flush=True)
     if mpi_workers and p.fast_start_source is not None:  # a preset's fast start: --mpi runs at a constant rate (mpi.refuse)
         print(f"[yade-concrete] --mpi: a constant rate, without {p.fast_start_source}'s fast start {p.fast_start:g}", flush=True)
         p.fast_start, p.fast_start_source = 1.0, None

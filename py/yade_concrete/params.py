@@ -44,6 +44,7 @@ import dataclasses
 import json
 import math
 import os
+import re
 
 GRADES = ("C20", "C25", "C30")
 LAWS = ("concrete", "cohfrict", "cpm")
@@ -297,6 +298,7 @@ class Params:
     calibration: str = None  # folder of <grade>.json calibrations (None: calibration/ of the repository; PROVISIONAL_NAME: none, the provisional set)
     calibrated: bool = False  # set when <calibration>/<grade>.json supplied the material
     calibration_note: str = None  # set by resolve when the run's damping is not the one the grade was calibrated at
+    size_note: str = None  # set by resolve when a calibrated grade runs at another n than it was calibrated at: what its checks at other n measured
 
     def as_dict(self):
         return dataclasses.asdict(self)
@@ -364,7 +366,25 @@ def _calibration(grade, folder=None):
         "material": {k: float(mat[k]) for k in CPP_NAME if k in mat and k not in COMMON},
         "model": dict(d.get("model", {})),  # law options of the calibrated model (our law only)
         "n": d.get("resolution", {}).get("n"),  # the resolution it was calibrated at: the default n of the grade
+        # its checks at other resolutions (scripts/calibrate.py --validate SEEDS --n N, at its own rates scaled to N): {N: validation}
+        "at_n": {int(m[1]): v for k, v in d.items() if (m := VALIDATION_KEY.fullmatch(k)) and m[1] and not m[2] and not m[3] and "error_pct" in v},
     }
+
+
+# the keys of a <grade>.json's checks (calibrate.validation_key): (n, platens, rate factor), each None where the check kept
+# the calibration's; validation_n<N> is the grade at another n, at its own rates scaled to it
+VALIDATION_KEY = re.compile(r"validation(?:_n(\d+))?(?:_platen_friction_([^_]+))?(?:_rate_factor_([^_]+))?")
+
+
+def size_note(grade, cal, n):
+    """What a run of a grade calibrated at cal["n"] particles should know at n particles (None at the calibrated n): that
+    its fc', ft and E are the lab's only at its own n, and what its checks at other n measured (cal["at_n"])."""
+    if not cal["n"] or n == cal["n"]:
+        return None
+    seen = "; ".join(f"at n {m} (seeds {','.join(map(str, v['seeds']))}) fc' {v['error_pct']['fc']:+.1f} %, ft {v['error_pct']['ft']:+.1f} %, "
+                     f"E {v['error_pct']['E']:+.1f} % against the lab" for m, v in sorted(cal["at_n"].items()))
+    return (f"{grade} was calibrated at n {cal['n']}, not at this run's n {n}: its fc', ft and E are the lab's at n {cal['n']} "
+            + (f"(checked: {seen}; calibration/README.md)" if seen else "(not checked at another n)"))
 
 
 def resolve(**kw):
@@ -433,6 +453,8 @@ def resolve(**kw):
     if p.strain_limit is None:
         p.strain_limit = 0.01 if p.test == "compression" else 0.004
     _validate(p)
+    if cal and p.law == "concrete":
+        p.size_note = size_note(p.grade, cal, estimate_n(p))
     if kw.get("strain_rate") is None:
         # a rate the grade was calibrated at (its model holds it) is the basis at the damping it was calibrated at, unless a
         # preset with a rate of its own is asked for (fast, balanced, accurate): the lab preset is a size, and scales the

@@ -207,11 +207,43 @@ def test_validation_at_another_rate_scales_both_tests_and_pairs_each_seed_with_i
     assert C.paired_change(result, {"seeds": [3, 4], "per_seed": {}}) is None  # seed 4 has no kept run to pair with
 
 
+def test_a_validation_at_another_n_runs_the_grades_own_rates_scaled_to_it_and_pairs_with_nothing(monkeypatch):
+    """--validate S --n 10000 of a grade calibrated at n 2000 whose model holds 0.5/s in both tests: each test at the rate
+    `--grade G --n 10000` runs at, scaled by the default damping's size rule (by hand: 0.5 x 5^-0.598 = 0.19099 -> 0.191/s,
+    0.5 x 5^-0.481 = 0.23056 -> 0.231/s); --rate-factor halves those. At the calibration's own n nothing changes, and a
+    calibration run at n 10000 keeps its model's rate (it holds at its own n). The key and name say the n; such a
+    validation ran other packings, so it pairs with none of the calibration's runs and moves no set (rescaled_set)."""
+    from yade_concrete import scene
+
+    m = {"end_cap": 2.0, "compression": {"strain_rate": 0.5}, "brazilian": {"strain_rate": 0.5}}
+    cal = {"grade": "C25", "material": {"young": 27e9, "tensile_strength": 3.9e6, "cohesion": 3.9e6}, "model": m,
+           "resolution": {"n": 2000, "seeds": [1, 2]}, "per_seed": {"fc": [30.0, 28.0], "ft": [1.2, 1.2], "E": [25.0, 25.0]},
+           "target": {"fc_MPa": 29.08, "ft_MPa": 1.2, "E_GPa": 25.3}}
+    rates = lambda setup: [C._grade_setup(cal, setup).fields(t, 1, 27e9, 3.9e6)["strain_rate"] for t in ("compression", "brazilian")]
+    assert rates(C.Setup(validate_n=10000)) == [0.191, 0.231]
+    assert rates(C.Setup(validate_n=10000, rate_factor=0.5)) == [0.0955, 0.1155]
+    assert rates(C.Setup(validate_n=2000)) == rates(C.Setup()) == [0.5, 0.5]
+    assert C._grade_setup(cal, C.Setup(validate_n=10000)).fields("compression", 1, 27e9, 3.9e6)["n"] == 10000
+    assert C.Setup(n=10000, model=m).fields("compression", 1, 27e9, 3.9e6)["strain_rate"] == 0.5
+    assert [C.validated_n(cal, C.Setup(validate_n=n)) for n in (None, 2000, 10000)] == [None, None, 10000]
+    assert C.validation_key(n=10000) == "validation_n10000" and C.validation_key(None, 0.5, 10000) == "validation_n10000_rate_factor_0.5"
+    assert [C.validation_name(k) for k in ("validation_n10000", "validation_n10000_rate_factor_0.5")] == ["n 10000", "n 10000, rate x 0.5"]
+    monkeypatch.setattr(C, "measure", lambda setup, *a: {"fc": [29.0, 27.0], "ft": [1.1, 1.1], "E": [25.0, 25.0], "fc_mean": 28.0, "ft_mean": 1.1,
+                                                         "E_mean": 25.0, "ratio_mean": 25.5, "fc_spread_pct": 5.0, "ft_spread_pct": 0.0,
+                                                         "E_spread_pct": 0.0, "wall": 1.0, "n_seen": setup.n})
+    monkeypatch.setattr(scene, "build", lambda *a, **k: pytest.fail("a simulation started"))
+    assert "paired_pct" not in C.validate(cal, (1, 2), C.Setup(validate_n=10000, rate_factor=0.5))
+    assert "paired_pct" in C.validate(cal, (1, 2), C.Setup(rate_factor=0.5))
+    with pytest.raises(ValueError, match="another resolution"):
+        C.rescaled_set(dict(cal, **{"validation_n10000_rate_factor_0.5": {}}), "validation_n10000_rate_factor_0.5")
+
+
 @pytest.mark.parametrize("args, message", [
     (["--validate", "1,2", "--rate-factor", "0"], "--rate-factor 0: a positive factor that goes with --validate"),
     (["--validate", "1,2", "--rate-factor", "nan"], "--rate-factor nan: a positive factor"),
     (["--rate-factor", "0.5"], "--rate-factor 0.5: a positive factor that goes with --validate"),
     (["--base", "calibration/affine_damping0.2"], "--base goes with --predict"),
+    (["--validate", "1", "--n", "0"], "--n 0: a number of particles"),
 ])
 def test_calibrate_py_refuses_a_rate_factor_or_base_out_of_place(args, message):
     """Refused with a message that names the option, before any run (and so before any kept run is touched)."""
@@ -463,3 +495,24 @@ def test_rescaled_set_moves_a_grade_to_its_validations_rates_by_the_paired_chang
     y, t = (float(re.search(rf"--{k} (\S+)", out.stdout)[1]) for k in ("young0", "tensile0"))
     assert y == pytest.approx(25e9, rel=1e-12) and t == pytest.approx(3.3e6, rel=1e-12)
     assert '"compression": {"strain_rate": 0.5}' in out.stdout and '"brazilian": {"strain_rate": 0.25}' in out.stdout
+
+
+def test_a_grade_run_at_another_n_says_it_was_calibrated_at_its_own_and_what_its_checks_there_measured(tmp_path):
+    """A calibrated grade at its own n has no size note; at another n (--n, a preset's n) the note names both n and the
+    grade's checks at other n (its validation_n<N>, scripts/calibrate.py --validate SEEDS --n N), or says there are none;
+    the provisional set and the stock laws get none. The figures are the file's, printed to one decimal."""
+    import json
+
+    cal = {"material": {"young": 27e9, "tensile_strength": 3.9e6, "cohesion": 3.9e6}, "model": {"end_cap": 2.0}, "resolution": {"n": 2000}}
+    (tmp_path / "C25.json").write_text(json.dumps(cal))
+    kw = dict(grade="C25", calibration=str(tmp_path))
+    assert P.resolve(test="compression", **kw).size_note is None
+    assert "C25 was calibrated at n 2000, not at this run's n 4000" in P.resolve(test="compression", n=4000, **kw).size_note
+    assert "(not checked at another n)" in P.resolve(test="brazilian", n=4000, **kw).size_note
+    v = {"seeds": [1, 2], "error_pct": {"fc": 9.84, "ft": -1.06, "E": 7.14}}
+    (tmp_path / "C25.json").write_text(json.dumps(dict(cal, validation_n10000=v, **{"validation_n10000_rate_factor_0.5": v})))
+    note = P.resolve(test="compression", preset="accurate", **kw).size_note
+    assert "not at this run's n 4000" in note and "checked: at n 10000 (seeds 1,2) fc' +9.8 %, ft -1.1 %, E +7.1 % against the lab;" in note
+    assert note.count("at n 10000") == 1  # the check at half the rate is not a size of its own
+    assert P.resolve(test="compression", calibration="provisional").size_note is None
+    assert P.resolve(test="compression", n=4000, law="cohfrict", **kw).size_note is None

@@ -31,6 +31,9 @@ def main():
     ap.add_argument("--refine", type=int, default=0, help="extra rounds at the last set's scale while |error| of fc' or ft > --tol-pct (default 0)")
     ap.add_argument("--refine-bracket", default=None, help="lo,hi of the shape parameter in the refinement rounds (default: --bracket)")
     ap.add_argument("--tol-pct", type=float, default=2.0, help="the goal on |error| of fc' and ft for --refine (default 2)")
+    ap.add_argument("--measure", action="store_true",
+                    help="measure the set given by --young0, --tensile0 and --model on --seeds and write it as <grade>.json in --out, "
+                         "unscaled whatever its errors (a pilot for --predict, or the base of its step at a new n): solves nothing")
     ap.add_argument("--validate", default=None, metavar="SEEDS",
                     help="run the calibrated sets of --grades (read from --out or calibration/) on these other seeds, e.g. 4,5,6: "
                          "writes 'validation' into each <grade>.json and validation.md; solves nothing")
@@ -60,6 +63,14 @@ def main():
     ap.add_argument("--E-target-GPa", type=float, default=None, help="override ACI 318's 4700 sqrt(fc') MPa (all grades)")
     ap.add_argument("--out", default=None, help="folder of the <grade>.json results (default calibration/, where --grade loads them)")
     a = ap.parse_args()
+    if a.measure:
+        clash = [f for f, v in (("--validate", a.validate), ("--paired", a.paired), ("--rescale", a.rescale), ("--predict", a.predict),
+                                ("--shape", a.shape), ("--refine", a.refine)) if v]
+        if clash:
+            sys.exit(f"calibrate.py: error: --measure runs the set as given: it does not go with {', '.join(clash)}")
+        if not a.out:
+            sys.exit("calibrate.py: error: --measure writes a measurement, not a grade: give it an --out folder "
+                     "(calibration/ holds the grades --grade loads)")
     # one OpenMP thread per run unless asked otherwise: a run at -j2 sums forces in a varying order and is not repeated
     # bit for bit, while a kept run (calibration/runs/) is the user's -j1 command of its fields, bit for bit
     os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -133,8 +144,9 @@ def main():
             model = json.dumps(dict(at0["model"], **{a.shape: round(r["shape"], 4)}))
             # never calibration/<grade>.json itself: a model at another damping goes to that damping's folder
             frame, alpha = at0["model"].get("damping_frame"), at0["model"].get("damping")
-            out = os.path.relpath(P.damping_calibration_dir(frame or P.Params.damping_frame, P.Params.damping if alpha is None else alpha)
-                                  if frame or alpha is not None else os.path.join(C.CAL_DIR, "predicted"), os.getcwd())
+            # and a base at another n than the balanced preset's to that n's folder (params.sized_calibration_dir)
+            out = os.path.relpath(P.sized_calibration_dir(P.damping_calibration_dir(frame or P.Params.damping_frame, P.Params.damping if alpha is None else alpha)
+                                                          if frame or alpha is not None else os.path.join(C.CAL_DIR, "predicted"), base["resolution"]["n"]), os.getcwd())
             pr = r["predicted"]
             print(f"{g}: {a.shape} {r['shape']:.4f}, young {r['young']:.6g}, T {r['tensile_strength']:.1f} (predicted over seeds "
                   f"{base['resolution']['seeds'][0]}-{base['resolution']['seeds'][-1]}: fc' {pr['fc']:.2f}, ft {pr['ft']:.3f}, E {pr['E']:.2f}):\n"
@@ -150,7 +162,8 @@ def main():
                     cohesion_over_tensile=a.cohesion_over_tensile, young0=a.young0, tensile0=a.tensile0, refine=a.refine, tol_pct=a.tol_pct,
                     refine_bracket=tuple(float(x) for x in a.refine_bracket.split(",")) if a.refine_bracket else None,
                     shape_seeds=tuple(int(s) for s in a.shape_seeds.split(",")) if a.shape_seeds else None,
-                    platen_friction=a.platen_friction, rate_factor=a.rate_factor, validate_n=a.n if a.validate else None)
+                    platen_friction=a.platen_friction, rate_factor=a.rate_factor, validate_n=a.n if a.validate else None,
+                    measure_only=a.measure)
     if a.rate_factor is not None and not (a.validate and 0 < a.rate_factor < float("inf")):
         sys.exit(f"calibrate.py: error: --rate-factor {a.rate_factor:g}: a positive factor that goes with --validate (it checks a calibrated set at other rates)")
     if a.platen_friction is not None and not a.validate:

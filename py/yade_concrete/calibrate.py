@@ -100,6 +100,7 @@ class Setup:
     rate_factor: float = None  # both tests at this multiple of the balanced preset's rate (None: 1, and not in the run keys)
     rate_basis_n: int = None  # the n the model's own rates hold at (None: n); at another n they are scaled by the size rule, as params.resolve scales a grade's
     validate_n: int = None  # with validate: the grade run at this n instead of its calibration's (validation_key's "_n<N>")
+    measure_only: bool = False  # the reference set (young0, tensile0, the model as given) measured on the seeds and kept as it is: no scaling, no refinement
 
     def fields(self, test, seed, young, tensile, shape_value=None):
         # the loading of the balanced preset, pinned in the fields (and so in the run keys of calibration/runs/), its
@@ -261,6 +262,8 @@ def _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket):
     ref_setup = dataclasses.replace(setup, young0=young0, tensile0=tensile0, bracket=bracket)
     shape = solve_shape(ref_setup, ratio_t) if setup.shape else None
     ref = measure(setup, young0, tensile0, shape, setup.shape_seeds or setup.seeds)
+    if setup.measure_only:
+        return shape, young0, tensile0, ref, False
     if (setup.shape_seeds is None or tuple(setup.shape_seeds) == tuple(setup.seeds)) and _within(_errors(ref, tg, E_t), setup.tol_pct):
         # the reference set itself meets the goal on all the seeds: it is the answer. Scaling it by a factor near 1
         # would only draw the seed noise again (near C30's runaway, beta 1.1333 -> 1.136 moved one seed's fc' by -10 %)
@@ -295,7 +298,7 @@ def calibrate(grade, setup, E_target=None):
         err = _errors(fin, tg, E_t)
         rounds.append({"young0": young0, "tensile0": tensile0, "bracket": list(bracket) if bracket else None, "shape": shape,
                        "young": young, "tensile_strength": tensile, "error_pct": err, "fc_over_ft": fin["ratio_mean"], "scaled": scaled})
-        if _within(err, setup.tol_pct):
+        if setup.measure_only or _within(err, setup.tol_pct):
             break
         young0, tensile0 = young, tensile
     material = dict(young=young, tensile_strength=tensile, cohesion=setup.cohesion_over_tensile * tensile,
@@ -318,9 +321,10 @@ def calibrate(grade, setup, E_target=None):
         "runs_wall_s": sum(setup.ledger.values()),  # their simulations' own wall time (single-threaded)
         "wall_s": time.time() - t0,  # this call's wall time (less where runs came from calibration/runs/)
         "method": ("shape by brentq on the mean fc'/ft over the shape seeds, " if setup.shape else "the model held as given (no shape solved), ")
-                  + ("Ec and T by scaling of their mean, final set over the seeds" if scaled else
+                  + ("Ec and T as given, measured only (no scaling): a measurement, not a calibration" if setup.measure_only else
+                     "Ec and T by scaling of their mean, final set over the seeds" if scaled else
                      "Ec and T as given: their reference set met the goal on all the seeds, so it was kept (no scaled set)")
-                  + ("; repeated at the last set's scale while |error| > tol_pct" if setup.refine else ""),
+                  + ("; repeated at the last set's scale while |error| > tol_pct" if setup.refine and not setup.measure_only else ""),
     }
 
 

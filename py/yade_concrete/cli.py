@@ -18,7 +18,8 @@ def parser(test):
     ap.add_argument("--law", default="concrete", help="concrete (ours, default), cohfrict or cpm")
     ap.add_argument("--calibration", default=None, metavar="FOLDER",
                     help="take the grade's material and model from FOLDER/<grade>.json (default: calibration/<grade>.json if it exists, "
-                         "else the provisional set; at --damping-frame F --damping A, calibration/F_dampingA/<grade>.json if it exists), "
+                         "else the provisional set; at --damping-frame F --damping A, calibration/F_dampingA/<grade>.json if it exists; "
+                         "at an n the grade was calibrated at, that folder's n<N>/<grade>.json if it exists), "
                          "e.g. calibration/attempt-confinement-n2000; 'provisional': the provisional set of params.py")
     ap.add_argument("--preset", default=None, help="speed against accuracy: fast, balanced (the default) or accurate (bench/README.md); lab: the real 150 mm cylinder")
     ap.add_argument("--out", default=None, help="run folder (default runs/<test>-<grade>-<law>-n<N>-s<seed>-<time>)")

@@ -333,6 +333,12 @@ def damping_calibration_dir(frame, damping):
     return os.path.join(calibration_dir(), f"{frame}_damping{damping:g}")
 
 
+def sized_calibration_dir(folder, n):
+    """<folder>/n<N>/: the grades of a calibration folder (calibration/ or a damping_calibration_dir) calibrated at n
+    particles instead of the balanced preset's n (at that n: the folder itself)."""
+    return folder if n in (None, PRESETS[DEFAULT_PRESET]["compression"]["n"]) else os.path.join(folder, f"n{int(n)}")
+
+
 def calibrated_dampings(grade):
     """[(frame, alpha)] the grade has a calibration at: Params' default damping (calibration/<grade>.json), then the
     damping_calibration_dir folders that hold <grade>.json."""
@@ -383,8 +389,13 @@ def size_note(grade, cal, n):
         return None
     seen = "; ".join(f"at n {m} (seeds {','.join(map(str, v['seeds']))}) fc' {v['error_pct']['fc']:+.1f} %, ft {v['error_pct']['ft']:+.1f} %, "
                      f"E {v['error_pct']['E']:+.1f} % against the lab" for m, v in sorted(cal["at_n"].items()))
+    at = [f"--damping-frame {f} --damping {a:g} ({os.path.relpath(sized_calibration_dir(d, n), os.path.dirname(calibration_dir()))})"
+          for f, a, d in ([(Params.damping_frame, Params.damping, calibration_dir())]
+                          + [(f, a, damping_calibration_dir(f, a)) for f, a in calibrated_dampings(grade) if (f, a) != (Params.damping_frame, Params.damping)])
+          if os.path.isfile(os.path.join(sized_calibration_dir(d, n), f"{grade}.json"))]
     return (f"{grade} was calibrated at n {cal['n']}, not at this run's n {n}: its fc', ft and E are the lab's at n {cal['n']} "
-            + (f"(checked: {seen}; calibration/README.md)" if seen else "(not checked at another n)"))
+            + (f"(checked: {seen}; calibration/README.md)" if seen else "(not checked at another n)")
+            + (f"; a calibration of it at n {n}: {', '.join(at)}" if at else ""))
 
 
 def resolve(**kw):
@@ -403,10 +414,17 @@ def resolve(**kw):
     grade, law = kw.get("grade") or Params.grade, kw.get("law") or Params.law
     frame = kw.get("damping_frame") or Params.damping_frame
     alpha = Params.damping if kw.get("damping") is None else kw["damping"]
-    if (kw.get("calibration") is None and law == "concrete" and grade in GRADES and isinstance(alpha, (int, float))
+    asked = kw.get("calibration")
+    if (asked is None and law == "concrete" and grade in GRADES and isinstance(alpha, (int, float))
             and (frame, alpha) != (Params.damping_frame, Params.damping)
             and os.path.isfile(os.path.join(damping_calibration_dir(frame, alpha), f"{grade}.json"))):
         kw["calibration"] = damping_calibration_dir(frame, alpha)
+    # and at an n it was calibrated at (sized_calibration_dir of that folder: --n, or a preset's n), that n's calibration
+    n = kw["n"] if kw.get("n") is not None else preset_fields(preset, test, frame).get("n") if preset is not None else None
+    if asked is None and law == "concrete" and grade in GRADES and isinstance(n, int) and not isinstance(n, bool):
+        folder = kw.get("calibration") or calibration_dir()
+        if sized_calibration_dir(folder, n) != folder and os.path.isfile(os.path.join(sized_calibration_dir(folder, n), f"{grade}.json")):
+            kw["calibration"] = sized_calibration_dir(folder, n)
     # a calibration whose model holds a damping runs at it, with that frame's presets
     cal = _calibration(grade, kw.get("calibration")) if grade in GRADES else None
     cal_model = for_test(cal["model"], test) if cal and law == "concrete" else {}

@@ -237,6 +237,24 @@ def test_a_validation_at_another_n_runs_the_grades_own_rates_scaled_to_it_and_pa
     with pytest.raises(ValueError, match="another resolution"):
         C.rescaled_set(dict(cal, **{"validation_n10000_rate_factor_0.5": {}}), "validation_n10000_rate_factor_0.5")
 
+def test_measure_only_keeps_the_set_as_given_whatever_its_errors(monkeypatch, tmp_path):
+    """--measure (a pilot, or the base of a step at a new n): the set is run once and kept even with E and fc' outside
+    the goal. Stand-in fc' = 30 T, ft = T, E = 0.96 young at T = 1.2 MPa, young = 28.1 GPa: fc' 36.0 (+23.8 % of
+    29.08), ft 1.20 (0 %), E 26.976 GPa (+6.43 % of 4.7 sqrt(29.08) = 25.345); one set x 2 seeds x 2 tests = 4 runs."""
+
+    def fake_run_one(fields, runs_dir):
+        T, young = fields["tensile_strength"], fields["young"]
+        return {"fc_MPa": 30 * T / 1e6, "ft_MPa": T / 1e6, "E_GPa": 0.96 * young / 1e9, "wall_s": 1.0}
+
+    monkeypatch.setattr(C, "run_one", fake_run_one)
+    s = C.Setup(seeds=(1, 2), model={"confinement_factor": 2.0}, young0=28.1e9, tensile0=1.2e6, runs_dir=str(tmp_path),
+                measure_only=True, refine=3)
+    r = C.calibrate("C25", s)
+    assert r["material"]["young"] == 28.1e9 and r["material"]["tensile_strength"] == 1.2e6
+    assert r["error_pct"]["fc"] == pytest.approx(23.80, abs=0.01) and r["error_pct"]["E"] == pytest.approx(6.43, abs=0.01)
+    assert r["runs"] == 4 and [x["scaled"] for x in r["rounds"]] == [False] and "measured only" in r["method"]
+    assert r["target"]["E_GPa"] == pytest.approx(25.345, abs=0.001)  # the lab's target, kept for a step from it (step_set)
+
 
 @pytest.mark.parametrize("args, message", [
     (["--validate", "1,2", "--rate-factor", "0"], "--rate-factor 0: a positive factor that goes with --validate"),
@@ -244,6 +262,8 @@ def test_a_validation_at_another_n_runs_the_grades_own_rates_scaled_to_it_and_pa
     (["--rate-factor", "0.5"], "--rate-factor 0.5: a positive factor that goes with --validate"),
     (["--base", "calibration/affine_damping0.2"], "--base goes with --predict"),
     (["--validate", "1", "--n", "0"], "--n 0: a number of particles"),
+    (["--measure", "--validate", "1,2", "--out", "/nonexistent"], "--measure runs the set as given: it does not go with --validate"),
+    (["--measure"], "--measure writes a measurement, not a grade: give it an --out folder"),
 ])
 def test_calibrate_py_refuses_a_rate_factor_or_base_out_of_place(args, message):
     """Refused with a message that names the option, before any run (and so before any kept run is touched)."""
@@ -401,6 +421,31 @@ def test_the_grades_at_alpha_0_2_affine_load_by_their_damping_and_find_their_run
     assert v["per_seed"] == cal["per_seed"]
 
 
+def test_c25_at_alpha_0_2_affine_calibrated_at_n_10000_loads_at_that_n_and_finds_its_runs(monkeypatch):
+    """calibration/affine_damping0.2/n10000/C25.json (session 26): calibrated at n 10000 against the lab table, its model
+    holding the damping and the rates the n 2000 grade runs at there (its 1/s and 0.5/s scaled by alpha 0.2's rule:
+    0.624/s and 0.199/s). `--grade C25 --n 10000 --damping-frame affine --damping 0.2` loads it at those rates, unscaled
+    and without a size note; at n 2000 the n 2000 grade loads. Its runs are found again in calibration/runs/."""
+    import json
+    import os
+
+    from yade_concrete import scene
+
+    folder = P.sized_calibration_dir(P.damping_calibration_dir("affine", 0.2), 10000)
+    assert folder == os.path.join(P.calibration_dir(), "affine_damping0.2", "n10000")
+    with open(os.path.join(folder, "C25.json")) as f:
+        cal = json.load(f)
+    assert cal["resolution"]["n"] == 10000 and cal["target"]["fc_MPa"] == P.LAB["C25"]["fc_MPa"]
+    assert (cal["model"]["damping_frame"], cal["model"]["damping"]) == ("affine", 0.2)
+    for test, rate in (("compression", 0.624), ("brazilian", 0.199)):
+        assert rate == P.size_scaled_rate({"compression": 1.0, "brazilian": 0.5}[test], 2000, 10000, test, "affine", 0.2)
+        p = P.resolve(test=test, grade="C25", n=10000, damping_frame="affine", damping=0.2)
+        assert p.calibration == folder and p.size_note is None and p.calibration_note is None and p.strain_rate == rate
+        assert (p.young, p.confinement_factor) == (cal["material"]["young"], cal["model"]["confinement_factor"])
+        assert P.resolve(test=test, grade="C25", damping_frame="affine", damping=0.2).calibration == P.damping_calibration_dir("affine", 0.2)
+    monkeypatch.setattr(scene, "build", lambda *a, **k: pytest.fail("validate() started a simulation"))
+    assert C.validate(cal, cal["resolution"]["seeds"])["per_seed"] == cal["per_seed"]
+
 def test_a_model_gives_a_test_its_own_fields():
     """A model holds a test's own fields under the test's name; they win over the shared ones, go to that test only, and
     a test's entry that is not an object is refused by name."""
@@ -516,3 +561,41 @@ def test_a_grade_run_at_another_n_says_it_was_calibrated_at_its_own_and_what_its
     assert note.count("at n 10000") == 1  # the check at half the rate is not a size of its own
     assert P.resolve(test="compression", calibration="provisional").size_note is None
     assert P.resolve(test="compression", n=4000, law="cohfrict", **kw).size_note is None
+
+
+def test_a_grade_run_at_an_n_it_was_calibrated_at_loads_that_calibration(tmp_path, monkeypatch):
+    """<folder>/n<N>/<grade>.json (params.sized_calibration_dir; written by a calibration at --n N): a run of the grade
+    at n N (--n, or a preset's n) loads it, at its own rates unscaled and without a size note; at other n the folder's
+    own grade loads, with the note, which names the calibrations at the run's n at other dampings. --calibration FOLDER
+    runs FOLDER's grade as asked."""
+    import json
+    import os
+
+    monkeypatch.setattr(P, "calibration_dir", lambda: str(tmp_path))
+
+    def grade(folder, young, n, model):
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "C25.json").write_text(json.dumps({"material": {"young": young, "tensile_strength": 3.8e6, "cohesion": 3.8e6},
+                                                     "model": model, "resolution": {"n": n}}))
+
+    affine = {"damping_frame": "affine", "damping": 0.2}
+    grade(tmp_path, 26e9, 2000, {})
+    grade(tmp_path / "n10000", 24e9, 10000, {"compression": {"strain_rate": 0.3}})
+    grade(tmp_path / "n4000", 25e9, 4000, {})
+    grade(tmp_path / "affine_damping0.2", 27e9, 2000, dict(affine))
+    grade(tmp_path / "affine_damping0.2" / "n10000", 23e9, 10000, dict(affine, compression={"strain_rate": 0.6}))
+    p = P.resolve(test="compression", n=10000)
+    assert (p.young, p.strain_rate, p.size_note, p.calibration) == (24e9, 0.3, None, str(tmp_path / "n10000"))
+    q = P.resolve(test="compression", n=10000, **affine)
+    assert (q.young, q.strain_rate, q.size_note) == (23e9, 0.6, None) and (q.damping_frame, q.damping) == ("affine", 0.2)
+    assert P.resolve(test="compression", preset="accurate").young == 25e9  # the accurate preset's n 4000
+    other = P.resolve(test="compression", n=20000)
+    assert other.young == 26e9 and "calibrated at n 2000, not at this run's n 20000" in other.size_note
+    asked = P.resolve(test="compression", n=10000, calibration=str(tmp_path))
+    assert asked.young == 26e9 and "not at this run's n 10000" in asked.size_note
+    assert P.resolve(test="compression", n=10000, calibration="provisional").young == P.PROVISIONAL["C25"]["young"]
+    # a run at n 10000 that does not load that n's calibration names the ones there are
+    (tmp_path / "n10000" / "C25.json").unlink()
+    bare = P.resolve(test="compression", n=10000)
+    assert bare.young == 26e9 and bare.size_note.endswith("; a calibration of it at n 10000: --damping-frame affine --damping 0.2 "
+                                                          f"({os.path.join(tmp_path.name, 'affine_damping0.2', 'n10000')})")

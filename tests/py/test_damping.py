@@ -386,9 +386,11 @@ def test_another_alpha_scales_a_larger_specimens_rate_by_its_own_exponent():
     assert p.damping == 0.2 and p.strain_rate == 1.25
     assert "^-0.293 (affine damping)" in p.strain_rate_source and "measured at" not in p.strain_rate_source
     assert P.resolve(test="brazilian", n=10000, damping_frame="affine", damping=0.2, **pin).strain_rate == 0.399
-    # a grade calibrated at this damping scales its own 1/s and 0.5/s: 5^-0.293 = 0.6240, 0.5 x 5^-0.571 = 0.1995
-    g = dict(grade="C25", n=10000, damping_frame="affine", damping=0.2)
-    assert (P.resolve(test="compression", **g).strain_rate, P.resolve(test="brazilian", **g).strain_rate) == (0.624, 0.199)
+    # a grade calibrated at this damping scales its own 1/s and 0.5/s: 5^-0.293 = 0.6240, 0.5 x 5^-0.571 = 0.1995 (C25 at
+    # n 10000 loads its calibration there since session 26, which holds those rates; C20 scales its own)
+    for grade in ("C20", "C25"):
+        g = dict(grade=grade, n=10000, damping_frame="affine", damping=0.2)
+        assert (P.resolve(test="compression", **g).strain_rate, P.resolve(test="brazilian", **g).strain_rate) == (0.624, 0.199)
     q = P.resolve(test="compression", n=10000, damping=0.8)
     assert q.strain_rate == 0.382 and "^-0.598, measured at damping 0.4" in q.strain_rate_source
     # above every alpha studied in its frame (0.4 here; 0.2 and 0.4 with the affine damping) the rate may be too fast,

@@ -60,6 +60,14 @@ def main():
                     help="with --predict: step from FOLDER/<grade>.json, the grade's many-seed calibration of the same model (which missed "
                          "the lab's fc'/ft), with the two measurements' slope in --shape (at any one material; calibrate.step_set), "
                          "instead of interpolating from calibration/<grade>.json")
+    ap.add_argument("--transfer", default=None, metavar="FOLDER0,FOLDER1",
+                    help="with --reference and --shape: print each grade's set carried over from the reference grade's two calibrations, "
+                         "FOLDER0/<reference>.json (with FOLDER0/<grade>.json: the same model and n) and FOLDER1/<reference>.json (another n "
+                         "or model): the shape moved by the reference's difference, Ec and T by its ratios (calibrate.transfer_set), and "
+                         "the command that calibrates it at FOLDER1's n on the reference's seeds; runs nothing")
+    ap.add_argument("--reference", default=None, metavar="GRADE",
+                    help="with --transfer: the grade calibrated in both folders (e.g. C25); with --predict and --base: the grade "
+                         "whose two measurements in FOLDER0 and FOLDER1 give the slope (default: each grade its own)")
     ap.add_argument("--E-target-GPa", type=float, default=None, help="override ACI 318's 4700 sqrt(fc') MPa (all grades)")
     ap.add_argument("--out", default=None, help="folder of the <grade>.json results (default calibration/, where --grade loads them)")
     a = ap.parse_args()
@@ -127,6 +135,30 @@ def main():
                   f"--young0 {r['young']!r} --tensile0 {r['tensile_strength']!r} --model '{json.dumps(r['model'], sort_keys=True)}' "
                   f"--out {os.path.join(os.path.relpath(a.out or C.CAL_DIR, os.getcwd()), 'rescaled', g)}", flush=True)
         return
+    if a.reference and not (a.transfer or (a.predict and a.base)):
+        sys.exit("calibrate.py: error: --reference goes with --transfer (it names the grade calibrated in both folders) "
+                 "or with --predict and --base (the grade whose two measurements give the slope)")
+    if a.transfer:
+        folders = a.transfer.split(",")
+        if len(folders) != 2 or not a.shape or not a.reference:
+            sys.exit("calibrate.py: error: --transfer takes two folders, FOLDER0,FOLDER1, and goes with --reference (the grade "
+                     "calibrated in both) and --shape (the field it moves)")
+        for g in a.grades.split(","):
+            try:
+                base, ref0, ref1 = (json.load(open(os.path.join(d, f"{x}.json"))) for d, x in
+                                    ((folders[0], g), (folders[0], a.reference), (folders[1], a.reference)))
+                r = C.transfer_set(base, ref0, ref1, a.shape)
+            except (OSError, ValueError, KeyError) as e:
+                sys.exit(f"calibrate.py: error: --transfer {g}: {e}")
+            pr, mat = r["predicted"], base["material"]
+            cot = mat["cohesion"] / mat["tensile_strength"]
+            model = json.dumps(dict(r["model"], **{a.shape: round(r["shape"], 4)}), sort_keys=True)
+            print(f"{g}: {a.shape} {r['shape']:.4f}, young {r['young']:.6g}, T {r['tensile_strength']:.1f} (if it moves as {a.reference} "
+                  f"did, over seeds {r['seeds'][0]}-{r['seeds'][-1]}: fc' {pr['fc']:.2f}, ft {pr['ft']:.3f}, E {pr['E']:.2f}):\n"
+                  f"  /usr/bin/python3 scripts/calibrate.py --grades {g} --n {r['n']} --seeds {','.join(map(str, r['seeds']))} "
+                  f"--young0 {r['young']:.6g} --tensile0 {r['tensile_strength']:.1f}{'' if cot == 1 else f' --cohesion-over-tensile {cot!r}'} "
+                  f"--model '{model}' --out {os.path.relpath(folders[1], os.getcwd())}", flush=True)
+        return
     if a.base and not a.predict:
         sys.exit("calibrate.py: error: --base goes with --predict (it names the calibration the step starts from)")
     if a.predict:
@@ -136,8 +168,10 @@ def main():
         for g in a.grades.split(","):
             try:
                 # FOLDER/<grade>.json, or FOLDER/<grade>/<grade>.json (a calibration run per grade with --out FOLDER/<grade>)
-                base, at0, at1 = (json.load(open(next((f for f in (os.path.join(d, f"{g}.json"), os.path.join(d, g, f"{g}.json")) if os.path.isfile(f)),
-                                                      os.path.join(d, f"{g}.json")))) for d in (a.base or C.CAL_DIR, *folders))
+                # the measurements of the slope may be another grade's (--reference): step_set uses only their slopes
+                base, at0, at1 = (json.load(open(next((f for f in (os.path.join(d, f"{x}.json"), os.path.join(d, x, f"{x}.json")) if os.path.isfile(f)),
+                                                      os.path.join(d, f"{x}.json"))))
+                                  for d, x in ((a.base or C.CAL_DIR, g), *((d, a.reference or g) for d in folders)))
                 r = (C.step_set if a.base else C.predict_set)(base, at0, at1, a.shape)
             except (OSError, ValueError, KeyError) as e:
                 sys.exit(f"calibrate.py: error: --predict {g}: {e}")
@@ -203,7 +237,13 @@ def main():
         results.append(r)
         print(f"{g}: fc' {r['achieved']['fc']:.2f} ({r['error_pct']['fc']:+.1f} %), ft {r['achieved']['ft']:.3f} "
               f"({r['error_pct']['ft']:+.1f} %), E {r['achieved']['E']:.1f} GPa ({r['error_pct']['E']:+.1f} %)", flush=True)
-    output.write_atomic(os.path.join(a.out or C.CAL_DIR, "table.md"), C.table_md(results, " ".join(sys.argv)))
+    table = os.path.join(a.out or C.CAL_DIR, "table.md")
+    try:  # the other grades' rows of a table already in the folder stay, under their own commands
+        with open(table) as f:
+            previous = f.read()
+    except FileNotFoundError:
+        previous = None
+    output.write_atomic(table, C.table_md(results, " ".join(sys.argv), previous))
 
 
 if __name__ == "__main__":

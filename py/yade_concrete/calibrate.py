@@ -17,6 +17,7 @@ interrupted calibration resumes without redoing runs.
 """
 import dataclasses
 import hashlib
+import itertools
 import json
 import math
 import os
@@ -256,6 +257,31 @@ def step_set(base, at0, at1, shape):
     return _scaled_set(base, pred, xb + dx)
 
 
+def transfer_set(base, ref_base, ref_at, shape):
+    """A grade's set for another model or n, carried over from another grade's two calibrations, without a measurement.
+
+    base: the grade's <grade>.json; ref_base: the reference grade's calibration of the same model at the same n (all
+    fields but `shape` equal to base's); ref_at: the reference grade calibrated again at the new model or n (e.g. n
+    10000). The grade is taken to move as the reference did: the shape by the reference's difference, Ec and T by its
+    ratios, the model and seeds (with each test's rate) the reference's at the new n. The means expected there are
+    base's, each times the reference's ratio of its achieved means (so base's own errors are carried over). Returns
+    {shape, young, tensile_strength, model, n, seeds, predicted: {fc, ft, E}}."""
+    held = [{k: v for k, v in d["model"].items() if k != shape} for d in (base, ref_base)]
+    if held[0] != held[1] or base["resolution"]["n"] != ref_base["resolution"]["n"]:
+        raise ValueError(f"transfer_set: the reference's calibration needs the grade's model but for {shape}, at its n: "
+                         f"{held[0]} at n {base['resolution']['n']}, reference {held[1]} at n {ref_base['resolution']['n']}")
+    if not all(shape in d["model"] for d in (base, ref_base, ref_at)):
+        raise ValueError(f"transfer_set: all three calibrations need a {shape}")
+    mb, m0, m1 = (d["material"] for d in (base, ref_base, ref_at))
+    if not all(m[k] > 0 for m in (mb, m0, m1) for k in ("young", "tensile_strength")):
+        raise ValueError(f"transfer_set: Ec and T must be positive, got {[(m['young'], m['tensile_strength']) for m in (mb, m0, m1)]}")
+    s = base["model"][shape] + ref_at["model"][shape] - ref_base["model"][shape]
+    return {"shape": s, "young": mb["young"] * m1["young"] / m0["young"],
+            "tensile_strength": mb["tensile_strength"] * m1["tensile_strength"] / m0["tensile_strength"],
+            "model": dict(ref_at["model"], **{shape: s}), "n": ref_at["resolution"]["n"], "seeds": list(ref_at["resolution"]["seeds"]),
+            "predicted": {k: base["achieved"][k] * ref_at["achieved"][k] / ref_base["achieved"][k] for k in ("fc", "ft", "E")}}
+
+
 def _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket):
     """One round at the reference scale (young0, tensile0): shape (in bracket), scaling, final set. Returns
     (shape, young, tensile, final measurement, scaled): scaled is False when the reference set was the answer."""
@@ -483,11 +509,26 @@ def write_grade(result, path=None):
     output.write_json(path or os.path.join(CAL_DIR, f"{result['grade']}.json"), result)
 
 
-def table_md(results, command):
-    """The table of calibration/README.md: target, achieved (mean over seeds), error, seed spread per grade."""
-    lines = [f"`{command}`", "",
-             "| grade | fc' target | fc' achieved | err % | spread % | ft target | ft achieved | err % | spread % | E target | E achieved | err % | spread % | model | runs | runs' wall s |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+_TABLE_HEAD = ["| grade | fc' target | fc' achieved | err % | spread % | ft target | ft achieved | err % | spread % | E target | E achieved | err % | spread % | model | runs | runs' wall s |",
+               "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+
+
+def table_md(results, command, previous=None):
+    """The table of calibration/README.md: target, achieved (mean over seeds), error, seed spread per grade.
+
+    previous: the text of a table.md already in the folder; its rows of grades not in `results` come first, each block
+    under its own command (so the grades of a folder can be calibrated by one command each)."""
+    kept, command0 = [], None
+    for line in (previous or "").splitlines():
+        grade = line.split("|")[1].strip() if line.startswith("| ") else None
+        if line.startswith("`"):
+            command0 = line
+        elif command0 and grade not in (None, "grade", *(r["grade"] for r in results)):
+            kept.append((command0, line))
+    lines = []
+    for c, rows in itertools.groupby(kept, key=lambda x: x[0]):
+        lines += [c, "", *_TABLE_HEAD, *(row for _, row in rows), ""]
+    lines += [f"`{command}`", "", *_TABLE_HEAD]
     for r in results:
         t, a, e, s = r["target"], r["achieved"], r["error_pct"], r["seed_spread_pct"]
         lines.append(f"| {r['grade']} | {t['fc_MPa']:.2f} | {a['fc']:.2f} | {e['fc']:+.1f} | {_spread(s['fc'])} | {t['ft_MPa']:.2f} | {a['ft']:.3f} | "

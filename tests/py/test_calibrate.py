@@ -421,11 +421,13 @@ def test_the_grades_at_alpha_0_2_affine_load_by_their_damping_and_find_their_run
     assert v["per_seed"] == cal["per_seed"]
 
 
-def test_c25_at_alpha_0_2_affine_calibrated_at_n_10000_loads_at_that_n_and_finds_its_runs(monkeypatch):
-    """calibration/affine_damping0.2/n10000/C25.json (session 26): calibrated at n 10000 against the lab table, its model
-    holding the damping and the rates the n 2000 grade runs at there (its 1/s and 0.5/s scaled by alpha 0.2's rule:
-    0.624/s and 0.199/s). `--grade C25 --n 10000 --damping-frame affine --damping 0.2` loads it at those rates, unscaled
-    and without a size note; at n 2000 the n 2000 grade loads. Its runs are found again in calibration/runs/."""
+@pytest.mark.parametrize("grade", ["C20", "C25", "C30"])
+def test_the_grades_at_alpha_0_2_affine_calibrated_at_n_10000_load_at_that_n_and_find_their_runs(grade, monkeypatch):
+    """calibration/affine_damping0.2/n10000/<grade>.json (C25 session 26, C20 and C30 session 27): calibrated at n 10000
+    against the lab table, the model holding the damping and the rates the n 2000 grades run at there (their 1/s and
+    0.5/s scaled by alpha 0.2's rule: 0.624/s and 0.199/s). `--grade G --n 10000 --damping-frame affine --damping 0.2`
+    loads it at those rates, unscaled and without a size note; at n 2000 the n 2000 grade loads. Its runs are found
+    again in calibration/runs/."""
     import json
     import os
 
@@ -433,16 +435,16 @@ def test_c25_at_alpha_0_2_affine_calibrated_at_n_10000_loads_at_that_n_and_finds
 
     folder = P.sized_calibration_dir(P.damping_calibration_dir("affine", 0.2), 10000)
     assert folder == os.path.join(P.calibration_dir(), "affine_damping0.2", "n10000")
-    with open(os.path.join(folder, "C25.json")) as f:
+    with open(os.path.join(folder, f"{grade}.json")) as f:
         cal = json.load(f)
-    assert cal["resolution"]["n"] == 10000 and cal["target"]["fc_MPa"] == P.LAB["C25"]["fc_MPa"]
+    assert cal["resolution"]["n"] == 10000 and cal["target"]["fc_MPa"] == P.LAB[grade]["fc_MPa"]
     assert (cal["model"]["damping_frame"], cal["model"]["damping"]) == ("affine", 0.2)
     for test, rate in (("compression", 0.624), ("brazilian", 0.199)):
         assert rate == P.size_scaled_rate({"compression": 1.0, "brazilian": 0.5}[test], 2000, 10000, test, "affine", 0.2)
-        p = P.resolve(test=test, grade="C25", n=10000, damping_frame="affine", damping=0.2)
+        p = P.resolve(test=test, grade=grade, n=10000, damping_frame="affine", damping=0.2)
         assert p.calibration == folder and p.size_note is None and p.calibration_note is None and p.strain_rate == rate
         assert (p.young, p.confinement_factor) == (cal["material"]["young"], cal["model"]["confinement_factor"])
-        assert P.resolve(test=test, grade="C25", damping_frame="affine", damping=0.2).calibration == P.damping_calibration_dir("affine", 0.2)
+        assert P.resolve(test=test, grade=grade, damping_frame="affine", damping=0.2).calibration == P.damping_calibration_dir("affine", 0.2)
     monkeypatch.setattr(scene, "build", lambda *a, **k: pytest.fail("validate() started a simulation"))
     assert C.validate(cal, cal["resolution"]["seeds"])["per_seed"] == cal["per_seed"]
 
@@ -599,3 +601,96 @@ def test_a_grade_run_at_an_n_it_was_calibrated_at_loads_that_calibration(tmp_pat
     bare = P.resolve(test="compression", n=10000)
     assert bare.young == 26e9 and bare.size_note.endswith("; a calibration of it at n 10000: --damping-frame affine --damping 0.2 "
                                                           f"({os.path.join(tmp_path.name, 'affine_damping0.2', 'n10000')})")
+
+
+def test_transfer_set_moves_a_grade_as_the_reference_moved_between_its_calibrations(tmp_path):
+    """By hand: the reference went from shape 1.0, Ec 30 GPa, T 5 MPa at n 2000 (fc' 30, ft 1.25, E 25) to shape 0.9,
+    Ec 27 GPa, T 5.5 MPa at n 10000 on seeds 1-4 at 0.6/s and 0.2/s (fc' 29.4, ft 1.25, E 25.5). The grade at shape 0.95,
+    Ec 20 GPa, T 4 MPa (fc' 20, ft 1.0, E 20) goes to shape 0.95 - 0.1 = 0.85, Ec 20 x 0.9 = 18 GPa, T 4 x 1.1 = 4.4 MPa,
+    with the reference's model, n and seeds; expected fc' 20 x 0.98 = 19.6, ft 1.0, E 20 x 1.02 = 20.4.
+    scripts/calibrate.py --transfer prints it and the command; a model that differs beyond the shape is refused."""
+    import json
+    import os
+    import subprocess
+
+    model = {"confinement_factor": 1.0, "damping": 0.2}
+    ref0 = {"resolution": {"n": 2000, "seeds": list(range(1, 31))}, "material": {"young": 30e9, "tensile_strength": 5e6, "cohesion": 5e6},
+            "model": model, "achieved": {"fc": 30.0, "ft": 1.25, "E": 25.0}}
+    ref1 = {"resolution": {"n": 10000, "seeds": [1, 2, 3, 4]}, "material": {"young": 27e9, "tensile_strength": 5.5e6, "cohesion": 5.5e6},
+            "model": dict(model, confinement_factor=0.9, compression={"strain_rate": 0.6}, brazilian={"strain_rate": 0.2}),
+            "achieved": {"fc": 29.4, "ft": 1.25, "E": 25.5}}
+    base = {"resolution": {"n": 2000, "seeds": list(range(1, 31))}, "material": {"young": 20e9, "tensile_strength": 4e6, "cohesion": 4e6},
+            "model": dict(model, confinement_factor=0.95), "achieved": {"fc": 20.0, "ft": 1.0, "E": 20.0}}
+    r = C.transfer_set(base, ref0, ref1, "confinement_factor")
+    assert r["shape"] == pytest.approx(0.85, abs=1e-12) and r["young"] == pytest.approx(18e9, rel=1e-12)
+    assert r["tensile_strength"] == pytest.approx(4.4e6, rel=1e-12) and r["n"] == 10000 and r["seeds"] == [1, 2, 3, 4]
+    assert r["model"]["compression"] == {"strain_rate": 0.6} and r["model"]["brazilian"] == {"strain_rate": 0.2}
+    assert r["predicted"]["fc"] == pytest.approx(19.6, rel=1e-12) and r["predicted"]["E"] == pytest.approx(20.4, rel=1e-12)
+    with pytest.raises(ValueError, match="the grade's model but for confinement_factor"):
+        C.transfer_set(dict(base, model=dict(base["model"], damping=0.4)), ref0, ref1, "confinement_factor")
+    with pytest.raises(ValueError, match="at its n"):
+        C.transfer_set(base, dict(ref0, resolution={"n": 4000, "seeds": [1]}), ref1, "confinement_factor")
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    (tmp_path / "a" / "C20.json").write_text(json.dumps(base))
+    (tmp_path / "a" / "C25.json").write_text(json.dumps(ref0))
+    (tmp_path / "b" / "C25.json").write_text(json.dumps(ref1))
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "calibrate.py")
+    run = lambda *args: subprocess.run(["/usr/bin/python3", path, "--grades", "C20", *args], capture_output=True, text=True, timeout=120)
+    out = run("--shape", "confinement_factor", "--transfer", f"{tmp_path / 'a'},{tmp_path / 'b'}", "--reference", "C25")
+    assert out.returncode == 0, out.stderr
+    assert "C20: confinement_factor 0.8500, young 1.8e+10, T 4400000.0" in out.stdout and "fc' 19.60, ft 1.000, E 20.40" in out.stdout
+    assert "--n 10000 --seeds 1,2,3,4 --young0 1.8e+10 --tensile0 4400000.0 --model '" in out.stdout
+    assert '"compression": {"strain_rate": 0.6}' in out.stdout and '"confinement_factor": 0.85' in out.stdout
+    out = run("--transfer", f"{tmp_path / 'a'},{tmp_path / 'b'}", "--reference", "C25")
+    assert out.returncode != 0 and "--transfer takes two folders, FOLDER0,FOLDER1, and goes with --reference" in out.stderr
+    out = run("--shape", "confinement_factor", "--transfer", f"{tmp_path / 'b'},{tmp_path / 'a'}", "--reference", "C25")
+    assert out.returncode != 0 and "--transfer C20:" in out.stderr and "C20.json" in out.stderr  # no C20 in b
+    out = run("--reference", "C25")
+    assert out.returncode != 0 and "--reference goes with --transfer" in out.stderr
+
+
+def test_a_calibration_of_some_grades_keeps_the_other_grades_rows_of_the_folders_table():
+    """table_md with the previous table.md: C25's row stays under its own command, C20's old row is replaced by the
+    new one, under the new command."""
+    old = ("`calibrate.py --grades C25 --x`\n\n| grade | fc' target | ... |\n|---|---|\n| C25 | 29.08 | 28.81 | row25 |\n\n"
+           "`calibrate.py --grades C20 --old`\n\n| grade | fc' target | ... |\n|---|---|\n| C20 | 22.08 | 30.00 | row20 |\n")
+    new = {"grade": "C20", "target": {"fc_MPa": 22.08, "ft_MPa": 1.12, "E_GPa": 22.1}, "achieved": {"fc": 22.0, "ft": 1.12, "E": 22.1},
+           "error_pct": {"fc": -0.4, "ft": 0.0, "E": 0.0}, "seed_spread_pct": {"fc": 5.0, "ft": 2.0, "E": 1.0}, "model": {},
+           "runs": 8, "wall_s": 100.0}
+    text = C.table_md([new], "calibrate.py --grades C20 --new", old)
+    lines = text.splitlines()
+    assert lines[0] == "`calibrate.py --grades C25 --x`" and "| C25 | 29.08 | 28.81 | row25 |" in lines
+    assert "row20" not in text and "--old" not in text
+    assert lines.index("`calibrate.py --grades C20 --new`") > lines.index("| C25 | 29.08 | 28.81 | row25 |")
+    assert lines[-1].startswith("| C20 | 22.08 | 22.00 | -0.4 |")
+    assert C.table_md([new], "cmd") == C.table_md([new], "cmd", "")  # no previous table: the run's own
+
+
+def test_a_step_can_take_its_slope_from_another_grades_measurements(tmp_path):
+    """scripts/calibrate.py --predict P0,P1 --base B --reference C25: C20's base in B stepped by the slope of C25's two
+    measurements in P0 and P1. By hand, as in the step_set test above: fc' x 1.21 from shape 1.0 to 1.1 (ft, E flat), the
+    base at 1.1 with fc'/ft 1.1 x the target's: the step goes to 1.05, T 3.6 MPa, Ec 24 GPa x 24/25 = 23.04 GPa. Without
+    --reference the step looks for C20's own measurements."""
+    import json
+    import os
+    import subprocess
+
+    base = {"resolution": {"n": 10000, "seeds": [1, 2, 3, 4]}, "material": {"young": 24e9, "tensile_strength": 3e6, "cohesion": 3e6},
+            "model": {"confinement_factor": 1.1, "damping": 0.2}, "achieved": {"fc": 26.4, "ft": 1.0, "E": 25.0},
+            "target": {"fc_MPa": 28.8, "ft_MPa": 1.2, "E_GPa": 24.0, "fc_over_ft": 24.0}}
+    mat = {"young": 30e9, "tensile_strength": 5e6}
+    at = [{"resolution": {"seeds": [1, 2]}, "material": mat, "model": {"confinement_factor": x, "damping": 0.2},
+           "per_seed": {"fc": fc, "ft": [1.0, 1.0], "E": [25.0, 25.0]}} for x, fc in ((1.0, [24, 26]), (1.1, [30.25, 30.25]))]
+    for d, name, doc in (("b", "C20", base), ("p0", "C25", at[0]), ("p1", "C25", at[1])):
+        (tmp_path / d).mkdir()
+        (tmp_path / d / f"{name}.json").write_text(json.dumps(doc))
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "calibrate.py")
+    run = lambda *args: subprocess.run(["/usr/bin/python3", path, "--grades", "C20", "--shape", "confinement_factor", "--predict",
+                                        f"{tmp_path / 'p0'},{tmp_path / 'p1'}", "--base", str(tmp_path / "b"), *args],
+                                       capture_output=True, text=True, timeout=120)
+    out = run("--reference", "C25")
+    assert out.returncode == 0, out.stderr
+    assert "C20: confinement_factor 1.0500, young 2.304e+10, T 3600000.0" in out.stdout and "fc' 28.80, ft 1.200, E 24.00" in out.stdout
+    out = run()
+    assert out.returncode != 0 and "--predict C20:" in out.stderr and "C20.json" in out.stderr

@@ -518,12 +518,12 @@ def table_md(results, command, previous=None):
 
     previous: the text of a table.md already in the folder; its rows of grades not in `results` come first, each block
     under its own command (so the grades of a folder can be calibrated by one command each)."""
-    kept, command0 = [], None
+    kept, command0, skip = [], None, {None, "grade", *(r["grade"] for r in results)}
     for line in (previous or "").splitlines():
         grade = line.split("|")[1].strip() if line.startswith("| ") else None
         if line.startswith("`"):
             command0 = line
-        elif command0 and grade not in (None, "grade", *(r["grade"] for r in results)):
+        elif command0 and grade not in skip:
             kept.append((command0, line))
     lines = []
     for c, rows in itertools.groupby(kept, key=lambda x: x[0]):

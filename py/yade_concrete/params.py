@@ -389,10 +389,11 @@ def size_note(grade, cal, n):
         return None
     seen = "; ".join(f"at n {m} (seeds {','.join(map(str, v['seeds']))}) fc' {v['error_pct']['fc']:+.1f} %, ft {v['error_pct']['ft']:+.1f} %, "
                      f"E {v['error_pct']['E']:+.1f} % against the lab" for m, v in sorted(cal["at_n"].items()))
-    at = [f"--damping-frame {f} --damping {a:g} ({os.path.relpath(sized_calibration_dir(d, n), os.path.dirname(calibration_dir()))})"
-          for f, a, d in ([(Params.damping_frame, Params.damping, calibration_dir())]
-                          + [(f, a, damping_calibration_dir(f, a)) for f, a in calibrated_dampings(grade) if (f, a) != (Params.damping_frame, Params.damping)])
-          if os.path.isfile(os.path.join(sized_calibration_dir(d, n), f"{grade}.json"))]
+    sized = [(f, a, sized_calibration_dir(d, n)) for f, a, d in
+             [(Params.damping_frame, Params.damping, calibration_dir())]
+             + [(f, a, damping_calibration_dir(f, a)) for f, a in calibrated_dampings(grade) if (f, a) != (Params.damping_frame, Params.damping)]]
+    at = [f"--damping-frame {f} --damping {a:g} ({os.path.relpath(d, os.path.dirname(calibration_dir()))})"
+          for f, a, d in sized if os.path.isfile(os.path.join(d, f"{grade}.json"))]
     return (f"{grade} was calibrated at n {cal['n']}, not at this run's n {n}: its fc', ft and E are the lab's at n {cal['n']} "
             + (f"(checked: {seen}; calibration/README.md)" if seen else "(not checked at another n)")
             + (f"; a calibration of it at n {n}: {', '.join(at)}" if at else ""))
@@ -423,8 +424,9 @@ def resolve(**kw):
     n = kw["n"] if kw.get("n") is not None else preset_fields(preset, test, frame).get("n") if preset is not None else None
     if asked is None and law == "concrete" and grade in GRADES and isinstance(n, int) and not isinstance(n, bool):
         folder = kw.get("calibration") or calibration_dir()
-        if sized_calibration_dir(folder, n) != folder and os.path.isfile(os.path.join(sized_calibration_dir(folder, n), f"{grade}.json")):
-            kw["calibration"] = sized_calibration_dir(folder, n)
+        sized = sized_calibration_dir(folder, n)
+        if sized != folder and os.path.isfile(os.path.join(sized, f"{grade}.json")):
+            kw["calibration"] = sized
     # a calibration whose model holds a damping runs at it, with that frame's presets
     cal = _calibration(grade, kw.get("calibration")) if grade in GRADES else None
     cal_model = for_test(cal["model"], test) if cal and law == "concrete" else {}

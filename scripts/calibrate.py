@@ -69,8 +69,13 @@ def main():
                     help="with --transfer: the grade calibrated in both folders (e.g. C25); with --predict and --base: the grade "
                          "whose two measurements in FOLDER0 and FOLDER1 give the slope (default: each grade its own)")
     ap.add_argument("--E-target-GPa", type=float, default=None, help="override ACI 318's 4700 sqrt(fc') MPa (all grades)")
+    ap.add_argument("--jobs", type=int, default=1, metavar="N",
+                    help="runs at once, each a process of one thread (default 1; a 2-core machine: 2): the same runs and results, "
+                         "kept in calibration/runs/ as one at a time makes them")
     ap.add_argument("--out", default=None, help="folder of the <grade>.json results (default calibration/, where --grade loads them)")
     a = ap.parse_args()
+    if a.jobs < 1:
+        sys.exit(f"calibrate.py: error: --jobs {a.jobs}: the number of runs at once, >= 1")
     if a.measure:
         clash = [f for f, v in (("--validate", a.validate), ("--paired", a.paired), ("--rescale", a.rescale), ("--predict", a.predict),
                                 ("--shape", a.shape), ("--refine", a.refine)) if v]
@@ -197,7 +202,7 @@ def main():
                     refine_bracket=tuple(float(x) for x in a.refine_bracket.split(",")) if a.refine_bracket else None,
                     shape_seeds=tuple(int(s) for s in a.shape_seeds.split(",")) if a.shape_seeds else None,
                     platen_friction=a.platen_friction, rate_factor=a.rate_factor, validate_n=a.n if a.validate else None,
-                    measure_only=a.measure)
+                    measure_only=a.measure, jobs=a.jobs)
     if a.rate_factor is not None and not (a.validate and 0 < a.rate_factor < float("inf")):
         sys.exit(f"calibrate.py: error: --rate-factor {a.rate_factor:g}: a positive factor that goes with --validate (it checks a calibrated set at other rates)")
     if a.platen_friction is not None and not a.validate:
@@ -247,4 +252,7 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except RuntimeError as e:  # e.g. a run of --jobs failed (calibrate.run_many): the runs made are kept, the same command resumes
+        sys.exit(f"calibrate.py: error: {e}")

@@ -22,6 +22,9 @@ import json
 import math
 import os
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 
 from . import output, params as P
@@ -80,6 +83,51 @@ def run_one(fields, runs_dir):
     return res
 
 
+def run_many(fields_list, runs_dir, jobs=1):
+    """run_one of each of fields_list, in its order. With jobs > 1 the runs not kept yet are first made by up to `jobs`
+    worker processes at once, each one run of one thread unless OMP_NUM_THREADS says otherwise (sys.executable -c, booting the plugin as this process did):
+    a 2-core machine makes a calibration's runs two at a time. A worker that fails stops no other; the runs made are kept,
+    then a RuntimeError names each failed run and the last line of its error."""
+    if not (isinstance(jobs, int) and jobs >= 1):
+        raise P.ParamError(f"jobs {jobs!r}: the number of runs at once, an integer >= 1")
+    todo = list({run_key(f): f for f in fields_list if kept_one(f, runs_dir) is None}.values())
+    if jobs > 1 and len(todo) > 1:
+        _run_in_workers(todo, runs_dir, jobs)
+    return [run_one(f, runs_dir) for f in fields_list]
+
+
+_WORKER = ("import json, sys; from yade_concrete import boot; boot.boot(); "
+           "from yade_concrete import calibrate; calibrate.run_one(json.loads(sys.argv[1]), sys.argv[2])")
+
+
+def _run_in_workers(todo, runs_dir, jobs):
+    # one process per run, at most `jobs` at once; each keeps its run in runs_dir (run_one), so the caller reads them back
+    env = dict(os.environ, OMP_NUM_THREADS=os.environ.get("OMP_NUM_THREADS", "1"), PYTHONPATH=os.pathsep.join(filter(None, (os.path.dirname(HERE), os.environ.get("PYTHONPATH")))))
+    pending, running, failed = list(todo), [], []
+    try:
+        while pending or running:
+            while pending and len(running) < jobs:
+                f, err = pending.pop(0), tempfile.TemporaryFile(mode="w+")
+                running.append((f, err, subprocess.Popen([sys.executable, "-c", _WORKER, json.dumps(f), runs_dir],
+                                                         stdout=subprocess.DEVNULL, stderr=err, env=env)))
+            time.sleep(0.2)
+            for job in [j for j in running if j[2].poll() is not None]:
+                running.remove(job)
+                f, err, proc = job
+                if proc.returncode != 0:
+                    err.seek(0)
+                    last = ([line.strip() for line in err if line.strip()] or [f"exit status {proc.returncode}"])[-1]
+                    failed.append(f"{f.get('test')} seed {f.get('seed')} (run {run_key(f)}): {last}")
+                err.close()
+    finally:
+        for _, err, proc in running:  # interrupted: stop the workers still running (their runs are not kept)
+            proc.kill()
+            proc.wait()
+            err.close()
+    if failed:
+        raise RuntimeError(f"{len(failed)} of {len(todo)} runs failed (the others are kept in {runs_dir}):\n  " + "\n  ".join(failed))
+
+
 @dataclasses.dataclass
 class Setup:
     """What a calibration holds fixed: resolution, seeds, model options, C/T, and the reference scale."""
@@ -101,6 +149,7 @@ class Setup:
     rate_factor: float = None  # both tests at this multiple of the balanced preset's rate (None: 1, and not in the run keys)
     rate_basis_n: int = None  # the n the model's own rates hold at (None: n); at another n they are scaled by the size rule, as params.resolve scales a grade's
     validate_n: int = None  # with validate: the grade run at this n instead of its calibration's (validation_key's "_n<N>")
+    jobs: int = 1  # runs at once, each a process of one thread (run_many); not in the run keys
     measure_only: bool = False  # the reference set (young0, tensile0, the model as given) measured on the seeds and kept as it is: no scaling, no refinement
 
     def fields(self, test, seed, young, tensile, shape_value=None):
@@ -132,9 +181,9 @@ class Setup:
 def measure(setup, young, tensile, shape_value=None, seeds=None):
     """Mean (and per-seed) fc', ft, E of both tests at this material."""
     out = {"fc": [], "ft": [], "E": [], "wall": 0.0, "runs": 0}
-    for s in seeds or setup.seeds:
-        fc, fb = (setup.fields(t, s, young, tensile, shape_value) for t in ("compression", "brazilian"))
-        c, b = run_one(fc, setup.runs_dir), run_one(fb, setup.runs_dir)
+    pairs = [tuple(setup.fields(t, s, young, tensile, shape_value) for t in ("compression", "brazilian")) for s in seeds or setup.seeds]
+    done = run_many([f for pair in pairs for f in pair], setup.runs_dir, setup.jobs)
+    for (fc, fb), c, b in zip(pairs, done[0::2], done[1::2]):
         if setup.ledger is not None:
             setup.ledger.update({run_key(fc): c["wall_s"], run_key(fb): b["wall_s"]})
         out["fc"].append(c["fc_MPa"])

@@ -694,3 +694,39 @@ def test_a_step_can_take_its_slope_from_another_grades_measurements(tmp_path):
     assert "C20: confinement_factor 1.0500, young 2.304e+10, T 3600000.0" in out.stdout and "fc' 28.80, ft 1.200, E 24.00" in out.stdout
     out = run()
     assert out.returncode != 0 and "--predict C20:" in out.stderr and "C20.json" in out.stderr
+
+
+def test_runs_made_by_jobs_at_once_are_the_runs_one_at_a_time_makes(tmp_path):
+    """calibrate.run_many with jobs 2 (scripts/calibrate.py --jobs 2) makes the runs not kept yet in two worker processes
+    of one thread each, and returns them in the order asked. They are the runs a -j1 process makes one at a time
+    (scripts/calibrate.py without --jobs), step for step; a kept run is not made again."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    setup = C.Setup(n=300)
+    fields = [setup.fields(t, 1, 30e9, 5e6) for t in ("brazilian", "compression")]
+    made = C.run_many(fields, str(tmp_path / "jobs"), jobs=2)
+    assert [r["ft_MPa"] is None for r in made] == [False, True] and [r["threads"] for r in made] == [1, 1]
+    one_at_a_time = ("import json, sys; from yade_concrete import boot; boot.boot(); from yade_concrete import calibrate as C; "
+                     "print(json.dumps(C.run_many(json.loads(sys.argv[1]), sys.argv[2])))")
+    out = subprocess.run([sys.executable, "-c", one_at_a_time, json.dumps(fields), str(tmp_path / "serial")], check=True, capture_output=True,
+                         text=True, env=dict(os.environ, OMP_NUM_THREADS="1", PYTHONPATH=os.path.dirname(C.HERE)))
+    serial = json.loads(out.stdout.strip().splitlines()[-1])
+    timeless = lambda runs: [{k: v for k, v in r.items() if not k.startswith("wall")} for r in runs]
+    assert timeless(made) == timeless(serial) and made[1]["steps"] > 1000
+    assert C.run_many(fields[::-1], str(tmp_path / "jobs"), jobs=2) == made[::-1]  # read back, nothing run
+
+
+def test_a_failed_run_among_jobs_is_named_and_the_others_are_kept(tmp_path):
+    """Two bad runs among three made at once: each is named with its error, and the good one is kept (a rerun resumes)."""
+    setup = C.Setup(n=300)
+    good = setup.fields("brazilian", 1, 30e9, 5e6)
+    bad = [dict(good, strain_rate=-1.0), dict(good, n=0)]
+    with pytest.raises(RuntimeError, match=r"2 of 3 runs failed") as e:
+        C.run_many([bad[0], good, bad[1]], str(tmp_path), jobs=2)
+    assert "strain_rate (--strain-rate) must be a finite positive number, got -1.0" in str(e.value) and "n (--n) = 0" in str(e.value)
+    assert C.kept_one(good, str(tmp_path))["ft_MPa"] > 0 and C.kept_one(bad[0], str(tmp_path)) is None
+    with pytest.raises(P.ParamError, match="jobs 0"):
+        C.run_many([good], str(tmp_path), jobs=0)

@@ -22,8 +22,8 @@ import json
 import math
 import os
 import statistics
+import signal
 import subprocess
-import sys
 import tempfile
 import time
 
@@ -85,8 +85,8 @@ def run_one(fields, runs_dir):
 
 def run_many(fields_list, runs_dir, jobs=1):
     """run_one of each of fields_list, in its order. With jobs > 1 the runs not kept yet are first made by up to `jobs`
-    worker processes at once, each one run of one thread unless OMP_NUM_THREADS says otherwise (sys.executable -c, booting the plugin as this process did):
-    a 2-core machine makes a calibration's runs two at a time. A worker that fails stops no other; the runs made are kept,
+    worker processes at once, each one run of one thread unless OMP_NUM_THREADS says otherwise (/usr/bin/python3 -c,
+    booting the build this process boots): a 2-core machine makes a calibration's runs two at a time. A worker that fails stops no other; the runs made are kept,
     then a RuntimeError names each failed run and the last line of its error."""
     if not (isinstance(jobs, int) and jobs >= 1):
         raise P.ParamError(f"jobs {jobs!r}: the number of runs at once, an integer >= 1")
@@ -96,20 +96,22 @@ def run_many(fields_list, runs_dir, jobs=1):
     return [run_one(f, runs_dir) for f in fields_list]
 
 
-_WORKER = ("import json, sys; from yade_concrete import boot; boot.boot(); "
-           "from yade_concrete import calibrate; calibrate.run_one(json.loads(sys.argv[1]), sys.argv[2])")
-
-
 def _run_in_workers(todo, runs_dir, jobs):
-    # one process per run, at most `jobs` at once; each keeps its run in runs_dir (run_one), so the caller reads them back
-    env = dict(os.environ, OMP_NUM_THREADS=os.environ.get("OMP_NUM_THREADS", "1"), PYTHONPATH=os.pathsep.join(filter(None, (os.path.dirname(HERE), os.environ.get("PYTHONPATH")))))
+    # one process per run, at most `jobs` at once; each keeps its run in runs_dir (run_one), so the caller reads them back.
+    # A worker boots the build this process boots and dies with this process (distributed.die_with_parent: killed,
+    # interrupted or failed, no worker runs on); it is stopped with its own children (a packing being grown)
+    from . import boot, distributed
+
+    code = ("import json, sys; sys.path.insert(0, %r); from yade_concrete import boot; boot.boot(%r); "
+            "from yade_concrete import calibrate; calibrate.run_one(json.loads(sys.argv[1]), sys.argv[2])" % (os.path.dirname(HERE), boot.build_dir()))
+    env = dict(os.environ, OMP_NUM_THREADS=os.environ.get("OMP_NUM_THREADS", "1"))
     pending, running, failed = list(todo), [], []
     try:
         while pending or running:
             while pending and len(running) < jobs:
                 f, err = pending.pop(0), tempfile.TemporaryFile(mode="w+")
-                running.append((f, err, subprocess.Popen([sys.executable, "-c", _WORKER, json.dumps(f), runs_dir],
-                                                         stdout=subprocess.DEVNULL, stderr=err, env=env)))
+                running.append((f, err, subprocess.Popen(["/usr/bin/python3", "-c", code, json.dumps(f), runs_dir], stdout=subprocess.DEVNULL,
+                                                         stderr=err, env=env, preexec_fn=distributed.die_with_parent)))
             time.sleep(0.2)
             for job in [j for j in running if j[2].poll() is not None]:
                 running.remove(job)
@@ -120,8 +122,11 @@ def _run_in_workers(todo, runs_dir, jobs):
                     failed.append(f"{f.get('test')} seed {f.get('seed')} (run {run_key(f)}): {last}")
                 err.close()
     finally:
-        for _, err, proc in running:  # interrupted: stop the workers still running (their runs are not kept)
-            proc.kill()
+        for _, err, proc in running:  # interrupted: stop the workers still running and their children (their runs are not kept)
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
             proc.wait()
             err.close()
     if failed:

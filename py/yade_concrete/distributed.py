@@ -129,8 +129,9 @@ def jobs_from_table(table, script=None, executable=LAUNCHER, log_format="$.@.log
 
 
 # ---------------------------------------------------------------- one line, on a worker
-def _die_with_parent():
-    """Child side of fork: get SIGKILL when the thread that started us (the worker's task thread) dies."""
+def die_with_parent():
+    """Child side of fork: get SIGKILL when the thread that started us (the worker's task thread) dies; a session (and
+    process group) of its own, so that its children can be stopped with it (os.killpg)."""
     PR_SET_PDEATHSIG = 1
     ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
     os.setsid()
@@ -181,7 +182,7 @@ def run_line(job):
     env = dict(os.environ, YADE_BATCH=f"{job['table']}:{job['line']}", DISPLAY="", OMP_NUM_THREADS=str(job["threads"]), **job["env"])
     t0 = time.time()
     with open(log, "w") as lf:
-        p = subprocess.Popen(cmd, stdout=lf, stderr=subprocess.STDOUT, cwd=job["cwd"], env=env, preexec_fn=_die_with_parent)
+        p = subprocess.Popen(cmd, stdout=lf, stderr=subprocess.STDOUT, cwd=job["cwd"], env=env, preexec_fn=die_with_parent)
         with open(log + ".attempts", "a") as af:
             af.write(json.dumps(dict(host=base["host"], worker_pid=os.getpid(), yade_pid=p.pid, started=t0)) + "\n")
         rc = p.wait()

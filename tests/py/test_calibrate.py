@@ -730,3 +730,32 @@ def test_a_failed_run_among_jobs_is_named_and_the_others_are_kept(tmp_path):
     assert C.kept_one(good, str(tmp_path))["ft_MPa"] > 0 and C.kept_one(bad[0], str(tmp_path)) is None
     with pytest.raises(P.ParamError, match="jobs 0"):
         C.run_many([good], str(tmp_path), jobs=0)
+
+
+def test_workers_of_jobs_die_with_the_calibration(tmp_path):
+    """A calibration killed while its --jobs workers run leaves none running (each dies with it: distributed.die_with_parent)
+    and keeps no run of theirs."""
+    import json
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    setup = C.Setup(n=300)
+    fields = [setup.fields(t, 1, 31e9, 5e6) for t in ("brazilian", "compression")]
+    parent = "import json, sys; from yade_concrete import calibrate as C; C.run_many(json.loads(sys.argv[1]), sys.argv[2], jobs=2)"
+    p = subprocess.Popen([sys.executable, "-c", parent, json.dumps(fields), str(tmp_path)], env=dict(os.environ, PYTHONPATH=os.path.dirname(C.HERE)))
+    workers = lambda: subprocess.run(["pgrep", "-f", f"run_one.* {tmp_path}$"], capture_output=True, text=True).stdout.split()
+    for _ in range(100):  # until both workers run
+        if len(workers()) == 2:
+            break
+        time.sleep(0.1)
+    assert len(workers()) == 2
+    p.send_signal(signal.SIGTERM)
+    p.wait()
+    for _ in range(50):
+        if not workers():
+            break
+        time.sleep(0.1)
+    assert workers() == [] and not any(C.kept_one(f, str(tmp_path)) for f in fields)

@@ -338,18 +338,20 @@ def transfer_set(base, ref_base, ref_at, shape):
 
 def _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket):
     """One round at the reference scale (young0, tensile0): shape (in bracket), scaling, final set. Returns
-    (shape, young, tensile, final measurement, scaled): scaled is False when the reference set was the answer."""
+    (shape, young, tensile, final measurement, scaled, reference): scaled is False when the reference set was the answer;
+    reference is the reference set's measurement when it was made on all the seeds (else None)."""
     ref_setup = dataclasses.replace(setup, young0=young0, tensile0=tensile0, bracket=bracket)
     shape = solve_shape(ref_setup, ratio_t) if setup.shape else None
     ref = measure(setup, young0, tensile0, shape, setup.shape_seeds or setup.seeds)
     if setup.measure_only:
-        return shape, young0, tensile0, ref, False
-    if (setup.shape_seeds is None or tuple(setup.shape_seeds) == tuple(setup.seeds)) and _within(_errors(ref, tg, E_t), setup.tol_pct):
+        return shape, young0, tensile0, ref, False, None
+    on_all = setup.shape_seeds is None or tuple(setup.shape_seeds) == tuple(setup.seeds)
+    if on_all and _within(_errors(ref, tg, E_t), setup.tol_pct):
         # the reference set itself meets the goal on all the seeds: it is the answer. Scaling it by a factor near 1
         # would only draw the seed noise again (near C30's runaway, beta 1.1333 -> 1.136 moved one seed's fc' by -10 %)
-        return shape, young0, tensile0, ref, False
+        return shape, young0, tensile0, ref, False, None
     young, tensile = scale_material(young0, tensile0, ref["E_mean"], ref["fc_mean"], ref["ft_mean"], E_t, tg["fc_MPa"], tg["ft_MPa"])
-    return shape, young, tensile, measure(setup, young, tensile, shape), True
+    return shape, young, tensile, measure(setup, young, tensile, shape), True, ref if on_all else None
 
 
 def _errors(fin, tg, E_t):
@@ -371,16 +373,27 @@ def calibrate(grade, setup, E_target=None):
     ratio_t = tg["fc_MPa"] / tg["ft_MPa"]
     young0, tensile0 = setup.young0, setup.tensile0
     setup = dataclasses.replace(setup, ledger={})
-    rounds = []
+    rounds, best = [], None
     for i in range(1 + max(0, setup.refine)):
         bracket = setup.bracket if i == 0 else (setup.refine_bracket or setup.bracket)
-        shape, young, tensile, fin, scaled = _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket)
+        shape, young, tensile, fin, scaled, ref = _round(setup, young0, tensile0, tg, E_t, ratio_t, bracket)
         err = _errors(fin, tg, E_t)
         rounds.append({"young0": young0, "tensile0": tensile0, "bracket": list(bracket) if bracket else None, "shape": shape,
-                       "young": young, "tensile_strength": tensile, "error_pct": err, "fc_over_ft": fin["ratio_mean"], "scaled": scaled})
+                       "young": young, "tensile_strength": tensile, "error_pct": err, "fc_over_ft": fin["ratio_mean"], "scaled": scaled}
+                      | ({"reference_error_pct": _errors(ref, tg, E_t)} if ref else {}))
         if setup.measure_only or _within(err, setup.tol_pct):
             break
+        # no set met the goal yet: the best measured on all the seeds so far, by the larger strength error (the scaling is
+        # exact only in the static limit: at n 10000 a 0.6 % step of T moved fc' by +1.8 %, session 28)
+        for cand in ((young0, tensile0, ref, i), (young, tensile, fin, None)) if ref else ((young, tensile, fin, None),):
+            e = _errors(cand[2], tg, E_t)
+            if best is None or max(abs(e["fc"]), abs(e["ft"])) <= best[0]:
+                best = (max(abs(e["fc"]), abs(e["ft"])), shape) + cand
         young0, tensile0 = young, tensile
+    kept_ref = None
+    if not (setup.measure_only or _within(err, setup.tol_pct)) and best[4] is not fin:
+        _, shape, young, tensile, fin, kept_ref = best  # an earlier set (a reference, or another round's scaled set) missed by less
+        err, scaled = _errors(fin, tg, E_t), kept_ref is None
     material = dict(young=young, tensile_strength=tensile, cohesion=setup.cohesion_over_tensile * tensile,
                     poisson=P.COMMON["poisson"], friction_angle=P.COMMON["friction_angle"], density=P.COMMON["density"])
     model = dict(setup.model)
@@ -403,6 +416,8 @@ def calibrate(grade, setup, E_target=None):
         "method": ("shape by brentq on the mean fc'/ft over the shape seeds, " if setup.shape else "the model held as given (no shape solved), ")
                   + ("Ec and T as given, measured only (no scaling): a measurement, not a calibration" if setup.measure_only else
                      "Ec and T by scaling of their mean, final set over the seeds" if scaled else
+                     f"Ec and T of round {kept_ref + 1}'s reference set: no set met the goal and its scaled set missed by more"
+                     if kept_ref is not None else
                      "Ec and T as given: their reference set met the goal on all the seeds, so it was kept (no scaled set)")
                   + ("; repeated at the last set's scale while |error| > tol_pct" if setup.refine and not setup.measure_only else ""),
     }

@@ -155,6 +155,27 @@ def test_calibrate_without_a_shape_holds_the_model_and_scales_T_by_least_squares
     assert [x["scaled"] for x in r["rounds"]] == [True]
 
 
+def test_calibrate_keeps_the_reference_set_when_its_scaled_set_misses_by_more(monkeypatch, tmp_path):
+    """Session 28 (C25 at n 10000): scaling T by least squares is exact only in the static limit; when the scaled set
+    misses by more than the reference did, the reference is the answer. Stand-in with ft = T, fc' = 20 T at the reference
+    T0 = 1.2 MPa (fc' 24.00: -17.47 % of 29.08, ft 0 %) and fc' = 1.4 x 20 T at any other T: the scaled T = 1.30292 MPa
+    (by hand, as in the test above) gives fc' 36.48 (+25.45 %) and ft +8.58 %, so the reference set is kept."""
+
+    def fake_run_one(fields, runs_dir):
+        T, young = fields["tensile_strength"], fields["young"]
+        return {"fc_MPa": 20 * T / 1e6 * (1.0 if T == 1.2e6 else 1.4), "ft_MPa": T / 1e6, "E_GPa": 0.9 * young / 1e9, "wall_s": 1.0}
+
+    monkeypatch.setattr(C, "run_one", fake_run_one)
+    s = C.Setup(seeds=(1, 2), model={"confinement_factor": 2.0}, young0=28.1e9, tensile0=1.2e6, runs_dir=str(tmp_path))
+    r = C.calibrate("C25", s)
+    assert r["material"]["young"] == 28.1e9 and r["material"]["tensile_strength"] == 1.2e6
+    assert r["error_pct"]["fc"] == pytest.approx(-17.469, abs=0.001) and r["error_pct"]["ft"] == pytest.approx(0, abs=1e-9)
+    assert r["per_seed"]["fc"] == [24.0, 24.0] and r["runs"] == 8 and "round 1's reference set" in r["method"]
+    (rd,) = r["rounds"]
+    assert rd["scaled"] and rd["tensile_strength"] == pytest.approx(1.30292e6, rel=1e-5)
+    assert rd["error_pct"]["fc"] == pytest.approx(25.45, abs=0.01) and rd["reference_error_pct"]["fc"] == pytest.approx(-17.469, abs=0.001)
+
+
 def test_calibrate_keeps_a_reference_set_that_meets_the_goal(monkeypatch, tmp_path):
     """Session 9: given Ec and T whose set is within 2 % on all the seeds, that set is the answer, unscaled. Stand-in
     with fc' = 24.25 T and ft = T at T = 1.2 MPa: fc' 29.10 (+0.07 % of 29.08), ft 1.20 (0 %), E = 0.9 young at

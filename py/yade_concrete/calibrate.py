@@ -86,8 +86,8 @@ def run_one(fields, runs_dir):
 def run_many(fields_list, runs_dir, jobs=1):
     """run_one of each of fields_list, in its order. With jobs > 1 the runs not kept yet are first made by up to `jobs`
     worker processes at once, each one run of one thread unless OMP_NUM_THREADS says otherwise (/usr/bin/python3 -c,
-    booting the build this process boots): a 2-core machine makes a calibration's runs two at a time. A worker that fails stops no other; the runs made are kept,
-    then a RuntimeError names each failed run and the last line of its error."""
+    booting the build this process boots): a 2-core machine makes a calibration's runs two at a time. A worker that
+    fails stops no other; the runs made are kept, then a RuntimeError names each failed run and its error's last line."""
     if not (isinstance(jobs, int) and jobs >= 1):
         raise P.ParamError(f"jobs {jobs!r}: the number of runs at once, an integer >= 1")
     todo = list({run_key(f): f for f in fields_list if kept_one(f, runs_dir) is None}.values())

@@ -444,7 +444,7 @@ def test_the_grades_at_alpha_0_2_affine_load_by_their_damping_and_find_their_run
 
 @pytest.mark.parametrize("grade", ["C20", "C25", "C30"])
 def test_the_grades_at_alpha_0_2_affine_calibrated_at_n_10000_load_at_that_n_and_find_their_runs(grade, monkeypatch):
-    """calibration/affine_damping0.2/n10000/<grade>.json (C25 session 26, C20 and C30 session 27): calibrated at n 10000
+    """calibration/affine_damping0.2/n10000/<grade>.json (C20 and C30 session 27, C25 session 28): calibrated at n 10000
     against the lab table, the model holding the damping and the rates the n 2000 grades run at there (their 1/s and
     0.5/s scaled by alpha 0.2's rule: 0.624/s and 0.199/s). `--grade G --n 10000 --damping-frame affine --damping 0.2`
     loads it at those rates, unscaled and without a size note; at n 2000 the n 2000 grade loads. Its runs are found

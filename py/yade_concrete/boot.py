@@ -23,6 +23,12 @@ def read_env(build=None):
         return dict(line.rstrip("\n").split("=", 1) for line in f if "=" in line)
 
 
+def child_code(statement, build=None):
+    """Source for a `/usr/bin/python3 -c` child process: puts this package on the path and boots the plugin of `build`
+    (default: build_dir()) before `statement`."""
+    return "import sys; sys.path.insert(0, %r); from yade_concrete import boot; boot.boot(%r); " % (os.path.dirname(HERE), build or build_dir()) + statement
+
+
 def boot(build=None):
     """Import yade with the plugin of `build` loaded; returns the yade module."""
     if "yade" in sys.modules:

@@ -90,8 +90,8 @@ def run_many(fields_list, runs_dir, jobs=1):
     fails stops no other; the runs made are kept, then a RuntimeError names each failed run and its error's last line."""
     if not (isinstance(jobs, int) and jobs >= 1):
         raise P.ParamError(f"jobs {jobs!r}: the number of runs at once, an integer >= 1")
-    todo = list({run_key(f): f for f in fields_list if kept_one(f, runs_dir) is None}.values())
-    if jobs > 1 and len(todo) > 1:
+    todo = list({run_key(f): f for f in fields_list if kept_one(f, runs_dir) is None}.values()) if jobs > 1 else []
+    if len(todo) > 1:
         _run_in_workers(todo, runs_dir, jobs)
     return [run_one(f, runs_dir) for f in fields_list]
 
@@ -102,8 +102,7 @@ def _run_in_workers(todo, runs_dir, jobs):
     # interrupted or failed, no worker runs on); it is stopped with its own children (a packing being grown)
     from . import boot, distributed
 
-    code = ("import json, sys; sys.path.insert(0, %r); from yade_concrete import boot; boot.boot(%r); "
-            "from yade_concrete import calibrate; calibrate.run_one(json.loads(sys.argv[1]), sys.argv[2])" % (os.path.dirname(HERE), boot.build_dir()))
+    code = boot.child_code("import json; from yade_concrete import calibrate; calibrate.run_one(json.loads(sys.argv[1]), sys.argv[2])")
     env = dict(os.environ, OMP_NUM_THREADS=os.environ.get("OMP_NUM_THREADS", "1"))
     pending, running, failed = list(todo), [], []
     try:
@@ -361,8 +360,12 @@ def _errors(fin, tg, E_t):
 E_TOL_PCT = 5.0  # issue 6: E within 5 %
 
 
+def _strength_miss(err):
+    return max(abs(err["fc"]), abs(err["ft"]))
+
+
 def _within(err, tol_pct):
-    return max(abs(err["fc"]), abs(err["ft"])) <= tol_pct and abs(err["E"]) <= E_TOL_PCT
+    return _strength_miss(err) <= tol_pct and abs(err["E"]) <= E_TOL_PCT
 
 
 def calibrate(grade, setup, E_target=None):
@@ -385,10 +388,10 @@ def calibrate(grade, setup, E_target=None):
             break
         # no set met the goal yet: the best measured on all the seeds so far, by the larger strength error (the scaling is
         # exact only in the static limit: at n 10000 a 0.6 % step of T moved fc' by +1.8 %, session 28)
-        for cand in ((young0, tensile0, ref, i), (young, tensile, fin, None)) if ref else ((young, tensile, fin, None),):
-            e = _errors(cand[2], tg, E_t)
-            if best is None or max(abs(e["fc"]), abs(e["ft"])) <= best[0]:
-                best = (max(abs(e["fc"]), abs(e["ft"])), shape) + cand
+        cands = [(_strength_miss(rounds[-1]["reference_error_pct"]), (young0, tensile0, ref, i))] if ref else []
+        for miss, cand in cands + [(_strength_miss(err), (young, tensile, fin, None))]:
+            if best is None or miss <= best[0]:
+                best = (miss, shape) + cand
         young0, tensile0 = young, tensile
     kept_ref = None
     if not (setup.measure_only or _within(err, setup.tol_pct)) and best[4] is not fin:

@@ -64,7 +64,6 @@ def get_packing(p, verbose=True):
     # grown in a single-threaded child process: with OpenMP (-j2) the force summation order varies from run to
     # run and the growth (a chaotic dynamics) ends in a different packing; one thread makes it reproducible
     import subprocess
-    import sys
 
     from . import boot
 
@@ -73,9 +72,8 @@ def get_packing(p, verbose=True):
     os.close(fd)
     env = dict(os.environ, OMP_NUM_THREADS="1")
     env.pop("YADE_BATCH", None)
-    code = ("import sys, json; sys.path.insert(0, %r); from yade_concrete import boot; boot.boot(%r); "
-            "from yade_concrete import specimen; specimen._worker(json.loads(sys.argv[1]), sys.argv[2], %r)"
-            % (os.path.dirname(os.path.dirname(os.path.abspath(__file__))), boot.build_dir(), bool(verbose)))
+    code = boot.child_code("import json; from yade_concrete import specimen; specimen._worker(json.loads(sys.argv[1]), sys.argv[2], %r)"
+                           % bool(verbose))
     try:
         r = subprocess.run(["/usr/bin/python3", "-c", code, json.dumps(p.as_dict()), tmp], env=env, stdout=None if verbose else subprocess.DEVNULL,
                            stderr=subprocess.PIPE, text=True)

@@ -448,14 +448,31 @@ def paired_change(result, v):
     """Per-seed change of validation v against result's own runs on the same seeds (v's seeds all among result's: the
     same packings, so the seed noise cancels): {k: (mean %, standard error %)} for fc', ft, E; None if a seed is not
     among result's or fewer than two."""
+    d = _paired_pct(result, v)
+    return None if d is None or len(v["seeds"]) < 2 else _mean_se(d)
+
+
+def _paired_pct(result, v):
+    # {k: [% change of each of v's seeds against result's run on that seed]}, None if a seed is not among result's
     seeds = result["resolution"]["seeds"]
-    if len(v["seeds"]) < 2 or not set(v["seeds"]) <= set(seeds):
+    if not set(v["seeds"]) <= set(seeds):
         return None
-    out = {}
-    for k in ("fc", "ft", "E"):
-        d = [100 * (x / result["per_seed"][k][seeds.index(s)] - 1) for s, x in zip(v["seeds"], v["per_seed"][k])]
-        out[k] = (statistics.mean(d), statistics.stdev(d) / math.sqrt(len(d)))
-    return out
+    return {k: [100 * (x / result["per_seed"][k][seeds.index(s)] - 1) for s, x in zip(v["seeds"], v["per_seed"][k])] for k in ("fc", "ft", "E")}
+
+
+def _mean_se(d):
+    return {k: (statistics.mean(x), statistics.stdev(x) / math.sqrt(len(x))) for k, x in d.items()}
+
+
+def paired_pooled(results, key):
+    """paired_change of validation `key` over several grades at once: every grade's per-seed changes in one sample (a
+    loading's effect, e.g. a rate factor, measured on all the pairs). Returns ({k: (mean %, standard error %)}, pairs),
+    or None with fewer than two grades paired."""
+    ds = [d for d in (_paired_pct(r, r[key]) for r in results if r.get(key, {}).get("paired_pct")) if d]
+    if len(ds) < 2:
+        return None
+    pooled = {k: [x for d in ds for x in d[k]] for k in ("fc", "ft", "E")}
+    return _mean_se(pooled), len(pooled["fc"])
 
 
 def paired_text(p):
@@ -573,6 +590,9 @@ def validation_md(results, command, key="validation"):
     if paired:
         lines += ["", f"Paired with the calibration's own runs on the same seeds ({validation_name(key)} against as calibrated; mean ± standard error):", ""]
         lines += [f"- {g}: {paired_text(p)}" for g, p in paired]
+        pooled = paired_pooled(results, key)
+        if pooled:
+            lines.append(f"- the {len(paired)} grades pooled ({pooled[1]} pairs): {paired_text(pooled[0])}")
     return "\n".join(lines) + "\n"
 
 

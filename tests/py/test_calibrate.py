@@ -530,6 +530,35 @@ def test_two_validations_are_paired_on_the_seeds_both_ran(tmp_path):
     assert r.returncode != 0 and "has no validation 'validation'" in r.stderr
 
 
+def test_a_validation_of_several_grades_pools_their_pairs():
+    """validation_md of two grades at half their rates: each grade's paired change, and all pairs pooled. By hand:
+    C20 fc' 10 -> 11 (+10 %), 20 -> 19 (-5 %); C30 10 -> 10.5 (+5 %), 10 -> 10 (0 %): pooled mean 2.5 %, standard
+    deviation sqrt((7.5^2 + 7.5^2 + 2.5^2 + 2.5^2) / 3) = 6.455, standard error 3.227 %; ft 1 -> 1 (0 %) in every pair,
+    E +1 % in every pair. A grade whose validation has no pairs (other seeds) is not pooled; one grade pools nothing."""
+    def grade(name, cal_fc, v_fc, v_seeds=(1, 2)):
+        tg = {"fc_MPa": 20.0, "ft_MPa": 1.0, "E_GPa": 20.0}
+        per = {"fc": cal_fc, "ft": [1.0, 1.0], "E": [20.0, 20.0]}
+        v = {"seeds": list(v_seeds), "per_seed": {"fc": v_fc, "ft": [1.0, 1.0], "E": [20.2, 20.2]}}
+        r = {"grade": name, "target": tg, "resolution": {"n": 10000, "seeds": [1, 2]}, "per_seed": per,
+             "achieved": {"fc": 15.0, "ft": 1.0, "E": 20.0}, "error_pct": {"fc": 0.0, "ft": 0.0, "E": 0.0},
+             "seed_spread_pct": {"fc": 1.0, "ft": 1.0, "E": 1.0}}
+        v.update(achieved=r["achieved"], error_pct=r["error_pct"], seed_spread_pct=r["seed_spread_pct"])
+        p = C.paired_change(r, v)
+        if p:
+            v["paired_pct"] = p
+        return dict(r, **{"validation_rate_factor_0.5": v})
+    c20, c30 = grade("C20", [10.0, 20.0], [11.0, 19.0]), grade("C30", [10.0, 10.0], [10.5, 10.0])
+    p, pairs = C.paired_pooled([c20, c30], "validation_rate_factor_0.5")
+    assert pairs == 4 and p["fc"] == pytest.approx((2.5, 6.455 / 2), abs=1e-3)
+    assert p["ft"] == pytest.approx((0.0, 0.0), abs=1e-12) and p["E"] == pytest.approx((1.0, 0.0), abs=1e-9)
+    md = C.validation_md([c20, c30], "cmd", "validation_rate_factor_0.5")
+    assert "- C20: fc' +2.5 % ± 7.5 %" in md and "- C30: fc' +2.5 % ± 2.5 %" in md
+    assert "- the 2 grades pooled (4 pairs): fc' +2.5 % ± 3.2 %, ft +0.0 % ± 0.0 %, E +1.0 % ± 0.0 %" in md
+    other = grade("C25", [10.0, 20.0], [30.0, 30.0], v_seeds=(5, 6))  # seeds not among its calibration's: no pairs
+    assert C.paired_pooled([c20, other], "validation_rate_factor_0.5") is None
+    assert "pooled" not in C.validation_md([c20, other], "cmd", "validation_rate_factor_0.5")
+
+
 def test_rescaled_set_moves_a_grade_to_its_validations_rates_by_the_paired_change(tmp_path):
     """By hand: the calibration (seeds 1-4) has fc' 30, ft 1.25, E 25 at Ec 25 GPa, T 3 MPa; its validation at half the
     rates ran seeds 1-2 with fc' 27, 26 against 30, 30 (-10 %, -13.33 %: mean -11.67 %) and ft 1.125 (-10 %), E 25.

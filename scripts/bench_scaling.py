@@ -1,7 +1,7 @@
 """Wall time of the C25 compression scene against particle count, at the quasi-static rate of each size (issue 7).
 
 /usr/bin/python3 scripts/bench_scaling.py [--n 1000,2000,4000,10000[,lab]] [--threads 1,2] [--repeats 2] [--rates transit|measured|fitted]
-    [--extrapolate] [--fast-start F] [--damping-frame affine] [--damping A] [--out bench/scaling.json]
+    [--extrapolate] [--fast-start F] [--damping-frame affine] [--damping A] [--body-orders auto,packing] [--out bench/scaling.json]
 /usr/bin/python3 scripts/bench_scaling.py --table-only bench/scaling.json [--n 4000,10000,20000]   (no runs: a kept one's table)
 
 Each run is the user's command, `build/yade-concrete -jJ -n -x scripts/compression.py --calibration provisional
@@ -24,6 +24,8 @@ rule a preset's rate follows to a larger specimen), and its runs say so ("rate_s
 ConcreteAffineDamping) and takes `measured` / `fitted` rates from that study's quasi_static_affine.json
 (`scripts/tradeoff.py --quasi-static --damping-frame affine`); `--damping A` runs them at the damping alpha A and
 takes the rates from that alpha's study (quasi_static[_affine]_dampingA.json, `--quasi-static --damping A`).
+`--body-orders auto,packing` runs each size and thread count in each Params.body_order (alternating), with rows and
+exponents for each (bench/README.md, session 30).
 The run's own `wall_s` (summary.json: the loading, without building the packing) is taken, its median over the
 repeats, and the exponent is the least-squares slope of log(wall) on log(particles); the same for steps and for
 the time per step. The JSON is written after every run ("complete": false until the last one), so a stopped
@@ -103,17 +105,18 @@ def measured_rates(path=rates_path(), key="rate"):
         return {int(n): v[key] if key == "rate" else float(f"{v[key]:.3g}") for n, v in json.load(f).items() if v.get(key)}
 
 
-def run(n, threads, strain_rate, seed, fast_start=1.0, frame="absolute", damping=None, rate_source=None):
+def run(n, threads, strain_rate, seed, fast_start=1.0, frame="absolute", damping=None, rate_source=None, body_order=None):
     with tempfile.TemporaryDirectory(prefix="bench-scaling-") as d:
         out = os.path.join(d, "run")
         cmd = [os.path.join(REPO, "build", "yade-concrete"), f"-j{threads}", "-n", "-x", os.path.join(REPO, "scripts", "compression.py"),
                "--calibration", "provisional", *size_args(n), "--seed", str(seed), "--strain-rate", str(strain_rate),
                "--fast-start", str(fast_start), "--damping-frame", frame, "--no-plots",
-               "--out", out] + ([] if damping is None else ["--damping", str(damping)])
+               "--out", out] + ([] if damping is None else ["--damping", str(damping)]) + ([] if body_order is None else ["--body-order", body_order])
         s = run_summary(cmd, out, REPO)
     return {k: s[k] for k in ("n_particles", "steps", "wall_s", "fc_MPa")} | dict(n=n, threads=threads, strain_rate=strain_rate, fast_start=fast_start,
                                                                            fast_start_until=s.get("fast_start_until"), damping_frame=frame, damping=damping,
-                                                                           **({} if rate_source is None else {"rate_source": rate_source}))
+                                                                           **({} if rate_source is None else {"rate_source": rate_source}),
+                                                                           **({} if body_order is None else {"body_order": body_order}))
 
 
 def slope(xs, ys):
@@ -122,27 +125,30 @@ def slope(xs, ys):
 
 
 def summarize(runs):
+    """Rows (median over the repeats) and exponents for each thread count, and each body order where --body-orders gave
+    several (exponents keyed by the thread count, or by "J order")."""
     rows, exps = [], {}
-    for j in sorted({r["threads"] for r in runs}):
+    for j, order in sorted({(r["threads"], r.get("body_order", "")) for r in runs}):
         pts = []
-        for n in sorted({r["n"] for r in runs if r["threads"] == j}):
-            rs = [r for r in runs if r["threads"] == j and r["n"] == n]
+        mine = [r for r in runs if r["threads"] == j and r.get("body_order", "") == order]
+        for n in sorted({r["n"] for r in mine}):
+            rs = [r for r in mine if r["n"] == n]
             wall = statistics.median(r["wall_s"] for r in rs)
             row = {"threads": j, "n": n, "n_particles": rs[0]["n_particles"], "strain_rate": rs[0]["strain_rate"], "steps": rs[0]["steps"],
                    "wall_s": wall, "walls": [round(r["wall_s"], 2) for r in rs], "ms_per_step": 1e3 * wall / rs[0]["steps"],
-                   "fc_MPa": rs[0]["fc_MPa"]}
+                   "fc_MPa": rs[0]["fc_MPa"], **({"body_order": order} if order else {})}
             rows.append(row)
             pts.append(row)
         if len(pts) >= 2:
             xs = [p["n_particles"] for p in pts]
-            exps[j] = {k: slope(xs, [p[k] for p in pts]) for k in ("wall_s", "steps", "ms_per_step")}
+            exps[f"{j} {order}" if order else j] = {k: slope(xs, [p[k] for p in pts]) for k in ("wall_s", "steps", "ms_per_step")}
     return rows, exps
 
 
 def table(rows, exps):
     lines = ["| threads | n | spheres | rate /s | steps | wall s (median; runs) | ms per step | fc' MPa |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| -j{r['threads']} | {r['n']} | {r['n_particles']} | {r['strain_rate']} | {r['steps']} | {r['wall_s']:.1f} ({', '.join(map(str, r['walls']))}) "
+        lines.append(f"| -j{r['threads']}{' ' + r['body_order'] if 'body_order' in r else ''} | {r['n']} | {r['n_particles']} | {r['strain_rate']} | {r['steps']} | {r['wall_s']:.1f} ({', '.join(map(str, r['walls']))}) "
                      f"| {r['ms_per_step']:.2f} | {r['fc_MPa']:.2f} |")
     lines.append("")
     for j, e in exps.items():
@@ -165,6 +171,8 @@ def main():
                     help="the velocity the damping acts on (Params.damping_frame); measured / fitted rates from that frame's study")
     ap.add_argument("--damping", type=float, help="the damping alpha (default the scenes', 0.4); measured / fitted rates from that alpha's study "
                     "(scripts/tradeoff.py --quasi-static --damping A)")
+    ap.add_argument("--body-orders", default=None, help="Params.body_order of the runs, a comma list (e.g. packing,sweep: each size and "
+                    "thread count run in each, alternating; rows and exponents for each); default: the scenes' own (auto)")
     ap.add_argument("--out", default=os.path.join(REPO, "bench", "scaling.json"))
     ap.add_argument("--table-only", metavar="JSON", help="no runs: the table and exponents of a kept benchmark's runs (of the sizes in --n, "
                     "e.g. to leave out one whose rate the study capped), printed")
@@ -183,6 +191,10 @@ def main():
         return
     a.n = a.n or "1000,2000,4000,10000"
     ns, js = parse_sizes(a.n), [int(x) for x in a.threads.split(",")]
+    orders = [None] if a.body_orders is None else a.body_orders.split(",")
+    bad = [o for o in orders if o not in P.BODY_ORDERS]
+    if bad or len(set(orders)) != len(orders):
+        sys.exit(f"bench_scaling.py: error: --body-orders {a.body_orders}: give distinct ones of {', '.join(P.BODY_ORDERS)}")
     if a.rates in ("measured", "fitted"):
         path = rates_path(a.damping_frame, a.damping)
         q = measured_rates(path, key="rate" if a.rates == "measured" else "fit_rate")
@@ -198,11 +210,13 @@ def main():
     for rep in range(a.repeats):
         for n in (ns if rep % 2 == 0 else ns[::-1]):
             for j in (js if (rep + ns.index(n)) % 2 == 0 else js[::-1]):
-                r = run(n, j, rates[n], a.seed, a.fast_start, a.damping_frame, a.damping, sources[n])
-                runs.append(r)
-                print(f"repeat {rep + 1}: n {n} -j{j}: {r['n_particles']} spheres, {r['steps']} steps, {r['wall_s']:.1f} s", flush=True)
-                # written after every run: a stopped benchmark keeps the runs it made ("complete": false)
-                save(a, runs, complete=len(runs) == a.repeats * len(ns) * len(js))
+                for order in (orders if (rep + ns.index(n) + js.index(j)) % 2 == 0 else orders[::-1]):
+                    r = run(n, j, rates[n], a.seed, a.fast_start, a.damping_frame, a.damping, sources[n], order)
+                    runs.append(r)
+                    print(f"repeat {rep + 1}: n {n} -j{j}{'' if order is None else ' ' + order}: {r['n_particles']} spheres, {r['steps']} steps, "
+                          f"{r['wall_s']:.1f} s, fc' {r['fc_MPa']:.2f} MPa", flush=True)
+                    # written after every run: a stopped benchmark keeps the runs it made ("complete": false)
+                    save(a, runs, complete=len(runs) == a.repeats * len(ns) * len(js) * len(orders))
     print(table(*summarize(runs)))
 
 

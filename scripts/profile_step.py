@@ -13,21 +13,26 @@ over the whole loading of the scene, or its first K steps, printed as ms per ste
 `build/yade-concrete -j2 -n -x scripts/profile_step.py --timing --n 10000 --strain-rate 0.585`; `--damping-frame affine`:
 the scene with ConcreteAffineDamping, whose share of the step shows in the table; `--collide-after-bonding`: the
 collider run once more right after the scene is built, so that the loop carries no potential pairs of the bonding range.
+`--diameter 0.15` times the lab cylinder instead of `--n N`; `--damping A`, `--body-order packing|sweep|auto`: those
+Params (bench/README.md, session 30: the lab cylinder's engines in both body orders).
 """
 import argparse
 import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "py"))
-from yade_concrete.params import DAMPING_FRAMES  # noqa: E402
+from yade_concrete.params import BODY_ORDERS, DAMPING_FRAMES  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--direct", action="store_true")
 ap.add_argument("--timing", action="store_true")
 ap.add_argument("--n", type=int, default=2000)
+ap.add_argument("--diameter", type=float, default=None, help="the specimen by its diameter instead of --n (0.15: the lab cylinder)")
 ap.add_argument("--strain-rate", type=float, default=None)
 ap.add_argument("--steps", type=int, default=None)
 ap.add_argument("--damping-frame", default="absolute", choices=DAMPING_FRAMES, help="Params.damping_frame (affine: ConcreteAffineDamping's share shows)")
+ap.add_argument("--damping", type=float, default=None, help="Params.damping (alpha; default: the scene's)")
+ap.add_argument("--body-order", default=None, choices=BODY_ORDERS, help="Params.body_order (default: the scene's, auto)")
 ap.add_argument("--collide-after-bonding", action="store_true",
                 help="one collider run right after the scene is built: it drops the potential pairs that the bonding range's bounds found")
 a = ap.parse_args(sys.argv[1:])
@@ -36,7 +41,12 @@ if "yade" not in sys.modules:
 from yade_concrete import params as P, scene
 from yade import O, wrapper
 kw = {"strain_rate": a.strain_rate} if a.strain_rate else {}
-p = P.resolve(test="compression", n=a.n, plots=False, progress=False, calibration=P.PROVISIONAL_NAME, fast_start=1.0,
+kw.update({"diameter": a.diameter, "n": None} if a.diameter else {"n": a.n})
+if a.damping is not None:
+    kw["damping"] = a.damping
+if a.body_order is not None:
+    kw["body_order"] = a.body_order
+p = P.resolve(test="compression", plots=False, progress=False, calibration=P.PROVISIONAL_NAME, fast_start=1.0,
               damping_frame=a.damping_frame, **kw)  # the paper's law, as docs/profile.md
 t = scene.LabTest(p, out=None, verbose=False)
 collider = next(e for e in O.engines if isinstance(e, wrapper.InsertionSortCollider))
@@ -54,7 +64,7 @@ if a.timing:
     scene.run(t, max_steps=a.steps)
     steps, wall = O.iter - i0, time.time() - t0
     ms = {e.label or e.__class__.__name__: e.execTime * 1e-6 / steps for e in O.engines}
-    print(f"TIMING n {len(t.ids)} spheres, {steps} steps, {wall:.1f} s wall = {1e3 * wall / steps:.2f} ms per step; "
+    print(f"TIMING n {len(t.ids)} spheres ({t.body_order} order), {steps} steps, {wall:.1f} s wall = {1e3 * wall / steps:.2f} ms per step; "
           f"interactions in the loop at the start {entries0}, at the end {len(O.interactions)} ({O.interactions.countReal()} real); "
           f"collider runs {collider.numAction}")
     for k, v in ms.items():

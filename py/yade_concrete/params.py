@@ -222,6 +222,14 @@ def law_options_on(p):
 # aperiodic scene; "affine", the fluctuation about the best-fit affine velocity field (the plugin's ConcreteAffineDamping,
 # NewtonIntegrator.damping 0), as YADE damps periodic cells (bench/README.md, session 16)
 DAMPING_FRAMES = ("absolute", "affine")
+# Params.body_order: the order of the spheres' body ids, and so of their objects in memory (scene.py, specimen.sweep_order).
+# sweep: along the specimen's longest axis, which the collider then sweeps to create the contacts, so that consecutive
+# contacts touch bodies next to each other in memory; packing: the packing's own (random) order; auto: sweep from
+# SWEEP_ORDER_MIN_N spheres on. Measured (bench/README.md, session 30, -j1): the lab cylinder's step 0.71x in sweep order;
+# at 20,000 spheres no change beyond the noise (0.98x), so below the threshold the runs keep the packing's order and stay
+# bit for bit those of the kept calibrations. A run in another order is the same physics with other round-off.
+BODY_ORDERS = ("auto", "packing", "sweep")
+SWEEP_ORDER_MIN_N = 50_000
 
 # particle shapes (Params.clump; specimen.clump_template): members on a line (2), a triangle (3), a tetrahedron (4)
 CLUMP_TEMPLATES = ("dimer", "trimer", "tetra")
@@ -271,6 +279,7 @@ class Params:
     clump: str = None  # particle shape (issue 10): None = spheres; a CLUMP_TEMPLATES name = each particle a rigid clump of that many spheres
     clump_overlap: float = 0.5  # 1 - (centre distance of neighbour members) / (2 member radius); 0: touching members
     dense_packing: bool = False  # grow the packing slowly towards random close packing (specimen.DENSE); reports its solid fraction
+    body_order: str = "auto"  # BODY_ORDERS: the spheres' id order (packing, sweep: along the longest axis; auto: sweep from SWEEP_ORDER_MIN_N spheres)
     end_cap: float = 0.0  # capped ends (issue 10): bonds between spheres whose centres lie within end_cap x radius of a platen face never break (0: off)
     # loading
     strain_rate: float = 0.5  # 1/s: platen closing speed / (H or D)
@@ -587,6 +596,11 @@ def _validate(p):
     if p.clump is not None and p.clump not in CLUMP_TEMPLATES:
         raise ParamError(f"clump ({cli_flag('clump')}) must be one of {', '.join(CLUMP_TEMPLATES)} (or None: spheres), got {p.clump!r}")
     _positive(p, ["clump_overlap"], allow_zero=True)
+    if p.body_order not in BODY_ORDERS:
+        raise ParamError(f"body_order ({cli_flag('body_order')}) must be one of {', '.join(BODY_ORDERS)}, got {p.body_order!r}")
+    if p.body_order == "sweep" and p.clump is not None:
+        raise ParamError(f"body_order ({cli_flag('body_order')}) sweep orders spheres; a clump's members keep their clump's order: "
+                         "use packing or auto with --clump")
     if not isinstance(p.dense_packing, bool):
         raise ParamError(f"dense_packing ({cli_flag('dense_packing')}) must be true or false, got {p.dense_packing!r}")
     _positive(p, ["end_cap"], allow_zero=True)

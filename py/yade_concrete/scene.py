@@ -86,8 +86,12 @@ class LabTest:
 
         abi.check()
         self.p, self.verbose = p, verbose
-        self.pk = specimen.get_packing(p, verbose=verbose)
-        pk = self.pk
+        pk = specimen.get_packing(p, verbose=verbose)
+        self.body_order, self.sort_axis = specimen.body_order(p, len(pk["r"])), 0  # the collider's initial sweep: YADE's default axis
+        if self.body_order == "sweep":  # ids along the longest axis, swept by the collider (Params.body_order)
+            self.sort_axis, order = specimen.sweep_order(np.stack([pk["x"], pk["y"], pk["z"]], axis=1))
+            pk = specimen.reordered(pk, order)
+        self.pk = pk
         O.resetThisScene()
         O.periodic = False
         self.axis = 2 if p.test == "compression" else 1
@@ -142,7 +146,7 @@ class LabTest:
         flush = [w.ConcreteForceFlush(law=law, label="forceFlush")] if p.law == "concrete" else []  # per-thread force sums
         O.engines = [
             w.ForceResetter(),
-            w.InsertionSortCollider([self.bo1, w.Bo1_Wall_Aabb()], verletDist=0.1 * p.radius),
+            w.InsertionSortCollider([self.bo1, w.Bo1_Wall_Aabb()], verletDist=0.1 * p.radius, sortAxis=self.sort_axis),
         ] + ([self.confinement] if getattr(self, "confinement", None) is not None else []) + [
             w.InteractionLoop([ig2, w.Ig2_Wall_Sphere_ScGeom()], [ip2, w.Ip2_FrictMat_FrictMat_FrictPhys()],
                               [law, w.Law2_ScGeom_FrictPhys_CundallStrack()]),
@@ -665,7 +669,8 @@ def resume(folder, verbose=True):
     t.__dict__.update(state)
     # a checkpoint written before the fast start (loading.py) existed: a constant rate, no strain_rate column
     t.__dict__.setdefault("rate", t.p.strain_rate)
-    for k, v in dict(onset_bonds=1, onset_stress=None, ramp_steps=0, onset_step=None, onset_strain=None).items():
+    for k, v in dict(onset_bonds=1, onset_stress=None, ramp_steps=0, onset_step=None, onset_strain=None, body_order="packing",
+                     sort_axis=0).items():  # body_order: a checkpoint from before Params.body_order kept the packing's
         t.__dict__.setdefault(k, v)
     for k in SERIES_COLUMNS:
         t.series.setdefault(k, [t.p.strain_rate if k == "strain_rate" else math.nan] * len(t.series["step"]))

@@ -230,6 +230,36 @@ def core_solid_fraction(pk, margin=3.0, grid=60):
     return float(inside.mean())
 
 
+def sweep_order(xyz):
+    """(axis, order) of Params.body_order's sweep: the axis along which the spheres' centres spread furthest (the first
+    of equal ones) and the stable permutation of the rows that sorts them along it. The scene numbers its bodies in that
+    order and has the collider sweep that axis: the slab of bodies that consecutive new contacts touch is then the
+    specimen's smallest cross-section, and lies together in memory."""
+    X = np.asarray(xyz, float)
+    if X.ndim != 2 or X.shape[1] != 3 or len(X) == 0:
+        raise ValueError(f"sweep_order: xyz must be (n, 3) with n >= 1, got shape {X.shape}")
+    if not np.all(np.isfinite(X)):
+        raise ValueError("sweep_order: a centre is not finite (NaN or inf)")
+    axis = int(np.argmax(X.max(axis=0) - X.min(axis=0)))
+    return axis, np.argsort(X[:, axis], kind="stable")
+
+
+def body_order(p, n):
+    """Params.body_order resolved for a specimen of n spheres: 'sweep' or 'packing' (auto: sweep from
+    params.SWEEP_ORDER_MIN_N spheres on, never for clumps)."""
+    from . import params as P
+
+    if p.body_order == "auto":
+        return "sweep" if n >= P.SWEEP_ORDER_MIN_N and getattr(p, "clump", None) is None else "packing"
+    return p.body_order
+
+
+def reordered(pk, order):
+    """A copy of packing dict pk with its per-sphere arrays (those of the packing's length) in `order`."""
+    n = len(pk["r"])
+    return {k: (v[order] if isinstance(v, np.ndarray) and v.ndim >= 1 and len(v) == n else v) for k, v in pk.items()}
+
+
 def solid_volume(r):
     return float(np.sum(4.0 / 3.0 * np.pi * np.asarray(r) ** 3))
 

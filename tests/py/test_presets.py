@@ -86,6 +86,21 @@ def test_scaling_bench_exponents_of_hand_made_power_laws():
     assert exps[1]["ms_per_step"] == pytest.approx(exps[1]["wall_s"] - 1 / 3)
 
 
+def test_scaling_bench_keeps_the_body_orders_apart():
+    # --body-orders packing,sweep: each order its own rows and exponents. packing: wall = 10 s x (N/1000)^1.5, sweep:
+    # 64 s instead of 80 at 4,000 spheres -> exponents log(80 / 10) / log(4) = 1.5 and log(64 / 10) / log(4) = 1.339
+    import math
+
+    m = _bench_scaling()
+    runs = [{"n": n, "threads": 1, "n_particles": n, "steps": 100, "wall_s": w, "fc_MPa": 30.0, "strain_rate": 1.0, "body_order": o}
+            for o, walls in (("packing", (10.0, 80.0)), ("sweep", (10.0, 64.0))) for n, w in zip((1000, 4000), walls)]
+    rows, exps = m.summarize(runs)
+    assert [(r["body_order"], r["n"]) for r in rows] == [("packing", 1000), ("packing", 4000), ("sweep", 1000), ("sweep", 4000)]
+    assert exps["1 packing"]["wall_s"] == pytest.approx(1.5)
+    assert exps["1 sweep"]["wall_s"] == pytest.approx(math.log(6.4) / math.log(4))
+    assert "| -j1 sweep | 4000 |" in m.table(rows, exps) and "-j1 sweep: wall ~ N^1.34" in m.table(rows, exps)
+
+
 def test_scaling_bench_table_only_reads_a_kept_benchmark_for_the_sizes_asked(tmp_path):
     """--table-only: no runs; the exponents of the sizes in --n only. Two sizes whose wall times are 10 and 80 s at
     1,000 and 4,000 spheres in 100 and 200 steps: wall log(8) / log(4) = 1.5, steps log(2) / log(4) = 0.5, time per

@@ -214,7 +214,7 @@ def main():
                     r = run(n, j, rates[n], a.seed, a.fast_start, a.damping_frame, a.damping, sources[n], order)
                     runs.append(r)
                     print(f"repeat {rep + 1}: n {n} -j{j}{'' if order is None else ' ' + order}: {r['n_particles']} spheres, {r['steps']} steps, "
-                          f"{r['wall_s']:.1f} s, fc' {r['fc_MPa']:.2f} MPa", flush=True)
+                          f"{r['wall_s']:.1f} s, fc' {r['fc_MPa']} MPa", flush=True)
                     # written after every run: a stopped benchmark keeps the runs it made ("complete": false)
                     save(a, runs, complete=len(runs) == a.repeats * len(ns) * len(js) * len(orders))
     print(table(*summarize(runs)))

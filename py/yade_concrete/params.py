@@ -225,9 +225,9 @@ DAMPING_FRAMES = ("absolute", "affine")
 # Params.body_order: the order of the spheres' body ids, and so of their objects in memory (scene.py, specimen.sweep_order).
 # sweep: along the specimen's longest axis, which the collider then sweeps to create the contacts, so that consecutive
 # contacts touch bodies next to each other in memory; packing: the packing's own (random) order; auto: sweep from
-# SWEEP_ORDER_MIN_N spheres on. Measured (bench/README.md, session 30, -j1): the lab cylinder's step 0.71x in sweep order;
-# at 20,000 spheres no change beyond the noise (0.98x), so below the threshold the runs keep the packing's order and stay
-# bit for bit those of the kept calibrations. A run in another order is the same physics with other round-off.
+# SWEEP_ORDER_MIN_N spheres on. Measured (bench/README.md, session 30): the lab cylinder's compression test 0.73x in sweep
+# order at -j1 and -j2; at 20,000 spheres 0.95x / 0.97x, within the noise. So below the threshold the runs keep the
+# packing's order and stay bit for bit those of the kept calibrations. Another order is the same physics, other round-off.
 BODY_ORDERS = ("auto", "packing", "sweep")
 SWEEP_ORDER_MIN_N = 50_000
 

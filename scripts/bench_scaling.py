@@ -1,7 +1,8 @@
 """Wall time of the C25 compression scene against particle count, at the quasi-static rate of each size (issue 7).
 
 /usr/bin/python3 scripts/bench_scaling.py [--n 1000,2000,4000,10000[,lab]] [--threads 1,2] [--repeats 2] [--rates transit|measured|fitted]
-    [--extrapolate] [--fast-start F] [--damping-frame affine] [--damping A] [--body-orders auto,packing] [--out bench/scaling.json]
+    [--extrapolate] [--fast-start F] [--damping-frame affine] [--damping A] [--body-orders auto,packing] [--potential-pairs keep,drop]
+    [--out bench/scaling.json]
 /usr/bin/python3 scripts/bench_scaling.py --table-only bench/scaling.json [--n 4000,10000,20000]   (no runs: a kept one's table)
 
 Each run is the user's command, `build/yade-concrete -jJ -n -x scripts/compression.py --calibration provisional
@@ -25,7 +26,8 @@ ConcreteAffineDamping) and takes `measured` / `fitted` rates from that study's q
 (`scripts/tradeoff.py --quasi-static --damping-frame affine`); `--damping A` runs them at the damping alpha A and
 takes the rates from that alpha's study (quasi_static[_affine]_dampingA.json, `--quasi-static --damping A`).
 `--body-orders auto,packing` runs each size and thread count in each Params.body_order (alternating), with rows and
-exponents for each (bench/README.md, session 30).
+exponents for each (bench/README.md, session 30); `--potential-pairs keep,drop` the same for Params.potential_pairs
+(session 31), and with both lists every combination of the two.
 The run's own `wall_s` (summary.json: the loading, without building the packing) is taken, its median over the
 repeats, and the exponent is the least-squares slope of log(wall) on log(particles); the same for steps and for
 the time per step. The JSON is written after every run ("complete": false until the last one), so a stopped
@@ -105,18 +107,20 @@ def measured_rates(path=rates_path(), key="rate"):
         return {int(n): v[key] if key == "rate" else float(f"{v[key]:.3g}") for n, v in json.load(f).items() if v.get(key)}
 
 
-def run(n, threads, strain_rate, seed, fast_start=1.0, frame="absolute", damping=None, rate_source=None, body_order=None):
+def run(n, threads, strain_rate, seed, fast_start=1.0, frame="absolute", damping=None, rate_source=None, body_order=None, potential_pairs=None):
     with tempfile.TemporaryDirectory(prefix="bench-scaling-") as d:
         out = os.path.join(d, "run")
         cmd = [os.path.join(REPO, "build", "yade-concrete"), f"-j{threads}", "-n", "-x", os.path.join(REPO, "scripts", "compression.py"),
                "--calibration", "provisional", *size_args(n), "--seed", str(seed), "--strain-rate", str(strain_rate),
                "--fast-start", str(fast_start), "--damping-frame", frame, "--no-plots",
                "--out", out] + ([] if damping is None else ["--damping", str(damping)]) + ([] if body_order is None else ["--body-order", body_order])
+        cmd += [] if potential_pairs is None else ["--potential-pairs", potential_pairs]
         s = run_summary(cmd, out, REPO)
     return {k: s[k] for k in ("n_particles", "steps", "wall_s", "fc_MPa")} | dict(n=n, threads=threads, strain_rate=strain_rate, fast_start=fast_start,
                                                                            fast_start_until=s.get("fast_start_until"), damping_frame=frame, damping=damping,
                                                                            **({} if rate_source is None else {"rate_source": rate_source}),
-                                                                           **({} if body_order is None else {"body_order": body_order}))
+                                                                           **({} if body_order is None else {"body_order": body_order}),
+                                                                           **({} if potential_pairs is None else {"potential_pairs": potential_pairs}))
 
 
 def slope(xs, ys):
@@ -124,19 +128,27 @@ def slope(xs, ys):
     return float(np.polyfit(np.log(xs), np.log(ys), 1)[0])
 
 
+VARIANT_KEYS = ("body_order", "potential_pairs")  # the Params a benchmark may vary (--body-orders, --potential-pairs)
+
+
+def variant(r):
+    """A run's variant: its body order and potential pairs where the benchmark set them, as one label ("" for none)."""
+    return " ".join(r[k] for k in VARIANT_KEYS if r.get(k))
+
+
 def summarize(runs):
-    """Rows (median over the repeats) and exponents for each thread count, and each body order where --body-orders gave
-    several (exponents keyed by the thread count, or by "J order")."""
+    """Rows (median over the repeats) and exponents for each thread count, and each variant where --body-orders or
+    --potential-pairs gave several (exponents keyed by the thread count, or by "J variant", e.g. "1 sweep drop")."""
     rows, exps = [], {}
-    for j, order in sorted({(r["threads"], r.get("body_order", "")) for r in runs}):
+    for j, order in sorted({(r["threads"], variant(r)) for r in runs}):
         pts = []
-        mine = [r for r in runs if r["threads"] == j and r.get("body_order", "") == order]
+        mine = [r for r in runs if r["threads"] == j and variant(r) == order]
         for n in sorted({r["n"] for r in mine}):
             rs = [r for r in mine if r["n"] == n]
             wall = statistics.median(r["wall_s"] for r in rs)
             row = {"threads": j, "n": n, "n_particles": rs[0]["n_particles"], "strain_rate": rs[0]["strain_rate"], "steps": rs[0]["steps"],
                    "wall_s": wall, "walls": [round(r["wall_s"], 2) for r in rs], "ms_per_step": 1e3 * wall / rs[0]["steps"],
-                   "fc_MPa": rs[0]["fc_MPa"], **({"body_order": order} if order else {})}
+                   "fc_MPa": rs[0]["fc_MPa"], **{k: rs[0][k] for k in VARIANT_KEYS if rs[0].get(k)}}
             rows.append(row)
             pts.append(row)
         if len(pts) >= 2:
@@ -148,7 +160,7 @@ def summarize(runs):
 def table(rows, exps):
     lines = ["| threads | n | spheres | rate /s | steps | wall s (median; runs) | ms per step | fc' MPa |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| -j{r['threads']}{' ' + r['body_order'] if 'body_order' in r else ''} | {r['n']} | {r['n_particles']} | {r['strain_rate']} | {r['steps']} | {r['wall_s']:.1f} ({', '.join(map(str, r['walls']))}) "
+        lines.append(f"| -j{r['threads']}{' ' + variant(r) if variant(r) else ''} | {r['n']} | {r['n_particles']} | {r['strain_rate']} | {r['steps']} | {r['wall_s']:.1f} ({', '.join(map(str, r['walls']))}) "
                      f"| {r['ms_per_step']:.2f} | {r['fc_MPa']:.2f} |")
     lines.append("")
     for j, e in exps.items():
@@ -173,6 +185,8 @@ def main():
                     "(scripts/tradeoff.py --quasi-static --damping A)")
     ap.add_argument("--body-orders", default=None, help="Params.body_order of the runs, a comma list (e.g. packing,sweep: each size and "
                     "thread count run in each, alternating; rows and exponents for each); default: the scenes' own (auto)")
+    ap.add_argument("--potential-pairs", default=None, help="Params.potential_pairs of the runs, a comma list (e.g. keep,drop), as "
+                    "--body-orders; with both, every combination; default: the scenes' own (auto)")
     ap.add_argument("--out", default=os.path.join(REPO, "bench", "scaling.json"))
     ap.add_argument("--table-only", metavar="JSON", help="no runs: the table and exponents of a kept benchmark's runs (of the sizes in --n, "
                     "e.g. to leave out one whose rate the study capped), printed")
@@ -195,6 +209,11 @@ def main():
     bad = [o for o in orders if o not in P.BODY_ORDERS]
     if bad or len(set(orders)) != len(orders):
         sys.exit(f"bench_scaling.py: error: --body-orders {a.body_orders}: give distinct ones of {', '.join(P.BODY_ORDERS)}")
+    pair_modes = [None] if a.potential_pairs is None else a.potential_pairs.split(",")
+    bad = [o for o in pair_modes if o not in P.POTENTIAL_PAIRS]
+    if bad or len(set(pair_modes)) != len(pair_modes):
+        sys.exit(f"bench_scaling.py: error: --potential-pairs {a.potential_pairs}: give distinct ones of {', '.join(P.POTENTIAL_PAIRS)}")
+    variants = [(o, q) for o in orders for q in pair_modes]
     if a.rates in ("measured", "fitted"):
         path = rates_path(a.damping_frame, a.damping)
         q = measured_rates(path, key="rate" if a.rates == "measured" else "fit_rate")
@@ -210,13 +229,13 @@ def main():
     for rep in range(a.repeats):
         for n in (ns if rep % 2 == 0 else ns[::-1]):
             for j in (js if (rep + ns.index(n)) % 2 == 0 else js[::-1]):
-                for order in (orders if (rep + ns.index(n) + js.index(j)) % 2 == 0 else orders[::-1]):
-                    r = run(n, j, rates[n], a.seed, a.fast_start, a.damping_frame, a.damping, sources[n], order)
+                for order, pairs in (variants if (rep + ns.index(n) + js.index(j)) % 2 == 0 else variants[::-1]):
+                    r = run(n, j, rates[n], a.seed, a.fast_start, a.damping_frame, a.damping, sources[n], order, pairs)
                     runs.append(r)
-                    print(f"repeat {rep + 1}: n {n} -j{j}{'' if order is None else ' ' + order}: {r['n_particles']} spheres, {r['steps']} steps, "
-                          f"{r['wall_s']:.1f} s, fc' {r['fc_MPa']} MPa", flush=True)
+                    print(f"repeat {rep + 1}: n {n} -j{j}{' ' + variant(r) if variant(r) else ''}: {r['n_particles']} spheres, {r['steps']} steps, "
+                          f"{r['wall_s']:.1f} s, fc' {'none' if r['fc_MPa'] is None else format(r['fc_MPa'], '.2f')} MPa", flush=True)
                     # written after every run: a stopped benchmark keeps the runs it made ("complete": false)
-                    save(a, runs, complete=len(runs) == a.repeats * len(ns) * len(js) * len(orders))
+                    save(a, runs, complete=len(runs) == a.repeats * len(ns) * len(js) * len(variants))
     print(table(*summarize(runs)))
 
 

@@ -13,7 +13,10 @@ over the whole loading of the scene, or its first K steps, printed as ms per ste
 `build/yade-concrete -j2 -n -x scripts/profile_step.py --timing --n 10000 --strain-rate 0.585`; `--damping-frame affine`:
 the scene with ConcreteAffineDamping, whose share of the step shows in the table; `--collide-after-bonding`: the
 collider run once more right after the scene is built, so that the loop carries no potential pairs of the bonding range.
-`--diameter 0.15` times the lab cylinder instead of `--n N`; `--damping A`, `--body-order packing|sweep|auto`: those
+`--full-sweep` with it: that run gives every bound the
+full verletDist, as the bonding step's bounds have, instead of the adaptive sweep length (targetInterv) that starts from
+zero displacement. `--diameter 0.15` times the lab cylinder instead of `--n N`; `--damping A`, `--body-order packing|sweep|auto`, `--potential-pairs
+keep|drop|auto` (drop: the scenes' own collider run after bonding, the same as `--collide-after-bonding --full-sweep`): those
 Params (bench/README.md, session 30: the lab cylinder's engines in both body orders).
 """
 import argparse
@@ -21,7 +24,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "py"))
-from yade_concrete.params import BODY_ORDERS, DAMPING_FRAMES  # noqa: E402
+from yade_concrete.params import BODY_ORDERS, DAMPING_FRAMES, POTENTIAL_PAIRS  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--direct", action="store_true")
@@ -33,8 +36,12 @@ ap.add_argument("--steps", type=int, default=None)
 ap.add_argument("--damping-frame", default="absolute", choices=DAMPING_FRAMES, help="Params.damping_frame (affine: ConcreteAffineDamping's share shows)")
 ap.add_argument("--damping", type=float, default=None, help="Params.damping (alpha; default: the scene's)")
 ap.add_argument("--body-order", default=None, choices=BODY_ORDERS, help="Params.body_order (default: the scene's, auto)")
+ap.add_argument("--potential-pairs", default=None, choices=POTENTIAL_PAIRS, help="Params.potential_pairs (default: the scene's, auto)")
 ap.add_argument("--collide-after-bonding", action="store_true",
                 help="one collider run right after the scene is built: it drops the potential pairs that the bonding range's bounds found")
+ap.add_argument("--full-sweep", action="store_true",
+                help="with --collide-after-bonding: that run with the collider's targetInterv 0, so that every bound gets the full "
+                     "verletDist (the adaptive sweep length would start from the bonding step's zero displacement: a collider run every few steps)")
 a = ap.parse_args(sys.argv[1:])
 if "yade" not in sys.modules:
     from yade_concrete import boot; boot.boot()
@@ -46,12 +53,18 @@ if a.damping is not None:
     kw["damping"] = a.damping
 if a.body_order is not None:
     kw["body_order"] = a.body_order
+if a.potential_pairs is not None:
+    kw["potential_pairs"] = a.potential_pairs
 p = P.resolve(test="compression", plots=False, progress=False, calibration=P.PROVISIONAL_NAME, fast_start=1.0,
               damping_frame=a.damping_frame, **kw)  # the paper's law, as docs/profile.md
 t = scene.LabTest(p, out=None, verbose=False)
 collider = next(e for e in O.engines if isinstance(e, wrapper.InsertionSortCollider))
 if a.collide_after_bonding:
+    ti = collider.targetInterv
+    if a.full_sweep:
+        collider.targetInterv = 0
     collider()
+    collider.targetInterv = ti
 if a.direct:
     O.engines = [e for e in O.engines if e.label != "forceFlush"]
 if a.timing:
@@ -64,7 +77,7 @@ if a.timing:
     scene.run(t, max_steps=a.steps)
     steps, wall = O.iter - i0, time.time() - t0
     ms = {e.label or e.__class__.__name__: e.execTime * 1e-6 / steps for e in O.engines}
-    print(f"TIMING n {len(t.ids)} spheres ({t.body_order} order), {steps} steps, {wall:.1f} s wall = {1e3 * wall / steps:.2f} ms per step; "
+    print(f"TIMING n {len(t.ids)} spheres ({t.body_order} order, potential pairs {t.potential_pairs}), {steps} steps, {wall:.1f} s wall = {1e3 * wall / steps:.2f} ms per step; "
           f"interactions in the loop at the start {entries0}, at the end {len(O.interactions)} ({O.interactions.countReal()} real); "
           f"collider runs {collider.numAction}")
     for k, v in ms.items():

@@ -42,7 +42,11 @@ def parser(test):
     ap.add_argument(P.cli_flag("body_order"), dest="body_order", default=None, choices=P.BODY_ORDERS,
                     help=f"the spheres' id order: sweep (along the specimen's longest axis, which the collider sweeps: less memory "
                          f"traffic in a large specimen), packing (the packing's own), auto (default: sweep from {P.SWEEP_ORDER_MIN_N:,} "
-                         "spheres on; the same physics, other round-off; bench/README.md, session 30)")
+                         "spheres on, and at any size with -j2 or more; the same physics, other round-off; bench/README.md, sessions 30-31)")
+    ap.add_argument(P.cli_flag("potential_pairs"), dest="potential_pairs", default=None, choices=P.POTENTIAL_PAIRS,
+                    help="the potential pairs that the bonding step's enlarged bounds found: drop (one collider run right after bonding: "
+                         "fewer entries in the interaction loop), keep (until the collider next runs), auto (default: drop where the "
+                         "body order's auto sweeps; the same physics, other round-off; bench/README.md, session 31)")
     ap.add_argument(P.cli_flag("confinement_signed"), dest="confinement_signed", action="store_const", const=True, default=None,
                     help="confinement option: the mean stress counts tensile contact forces too (see docs/strength_ratio.md)")
     ap.add_argument(P.cli_flag("confinement_all_contacts"), dest="confinement_all_contacts", action="store_const", const=True, default=None,
@@ -110,7 +114,8 @@ def main(test, argv=None):
         print(f"{test}.py: error: {e}", file=sys.stderr)
         sys.exit(2)
     print(f"[yade-concrete] {test} {p.grade} law={p.law}: {len(t.ids)} spheres, D={t.D*1e3:.1f} mm H={t.H*1e3:.1f} mm, "
-          f"porosity {t.pk['porosity']:.3f}{'' if t.body_order == 'packing' else ', ids in sweep order along ' + 'xyz'[t.sort_axis]}, bonds/sphere {t.coordination:.2f}, strain rate {p.strain_rate:g}/s"
+          f"porosity {t.pk['porosity']:.3f}{'' if t.body_order == 'packing' else ', ids in sweep order along ' + 'xyz'[t.sort_axis]}"
+          f"{', potential pairs of the bond range dropped' if t.potential_pairs == 'drop' else ''}, bonds/sphere {t.coordination:.2f}, strain rate {p.strain_rate:g}/s"
           f"{'' if p.strain_rate_source is None else ' (' + p.strain_rate_source + ')'}"
           f"{'' if p.fast_start == 1 else f', {p.fast_start:g}x that until {t.fast_start_end()} (fast start' + ('' if p.fast_start_source is None else ', ' + p.fast_start_source) + ')'}"
           f"{'' if p.damping_frame == 'absolute' else f', damping {p.damping:g} of the velocity fluctuation ({p.damping_frame})'}"

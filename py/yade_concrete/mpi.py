@@ -102,6 +102,9 @@ def refuse(p):
     """What --mpi does not support (checked on every rank before the workers are spawned)."""
     if p.law != "concrete":
         raise P.ParamError("mpi: only --law concrete (its break counters and events are gathered from the workers)")
+    if p.potential_pairs == "drop":
+        raise P.ParamError(f"mpi: potential_pairs ({P.cli_flag('potential_pairs')}) drop is not supported (the workers' bounds stay at the "
+                           "bond range after bonding, so that bonded partners stay copies): run with auto or keep")
     if getattr(p, "clump", None):
         raise P.ParamError("mpi: clump particles are not supported (mpy would split clumps across subdomains)")
     if p.confinement_factor > 0:
@@ -124,6 +127,15 @@ def refuse(p):
 
 class MpiLabTest(S.LabTest):
     """A LabTest on 1 + n_workers MPI ranks (yade.mpy). Build it on every rank (the same packing and ids)."""
+
+    def order_threads(self):
+        """Params.body_order's auto by its serial rule (its size threshold alone): every rank must number the same
+        spheres alike, whatever its OpenMP threads."""
+        return 1
+
+    def resolve_potential_pairs(self, p, n):
+        """Kept: the workers' bounds stay at the bond range after bonding (see the module doc), which finds them again."""
+        return "keep"
 
     def __init__(self, p, mp, out=None):
         from yade import O

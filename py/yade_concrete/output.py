@@ -84,7 +84,7 @@ class RunFolder:
                  yade_version=yade.config.version, yade_precision_bits=yade.config.highPrecisionBits,
                  packing=dict(key=t.pk["key"], path=t.pk.get("path"), n=int(len(t.ids)), D=t.D, H=t.H, porosity=float(t.pk["porosity"]),
                               body_order=t.body_order, coordination_after_bonding=t.coordination, bonds=int(len(t.pairs))),
-                 platen_gap_initial=t.L0, time_step_initial=None)
+                 potential_pairs=t.potential_pairs, platen_gap_initial=t.L0, time_step_initial=None)
         from . import params as P
 
         d["cpp_names"] = P.CPP_NAME

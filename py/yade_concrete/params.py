@@ -225,11 +225,21 @@ DAMPING_FRAMES = ("absolute", "affine")
 # Params.body_order: the order of the spheres' body ids, and so of their objects in memory (scene.py, specimen.sweep_order).
 # sweep: along the specimen's longest axis, which the collider then sweeps to create the contacts, so that consecutive
 # contacts touch bodies next to each other in memory; packing: the packing's own (random) order; auto: sweep from
-# SWEEP_ORDER_MIN_N spheres on. Measured (bench/README.md, session 30): the lab cylinder's compression test 0.73x in sweep
-# order at -j1 and -j2; at 20,000 spheres 0.95x / 0.97x, within the noise. So below the threshold the runs keep the
-# packing's order and stay bit for bit those of the kept calibrations. Another order is the same physics, other round-off.
+# SWEEP_ORDER_MIN_N spheres on, and at any size on two OpenMP threads or more (specimen.body_order). Measured
+# (bench/README.md, sessions 30-31), the compression test in sweep order against the packing's: the lab cylinder 0.73x at
+# -j1 and -j2, 40,000 spheres 0.78x / 0.81x, 20,000 spheres 0.99x at -j1 (noise) but 0.85x at -j2, and 0.88-0.91x at
+# -j2 from 2,000 to 10,000 spheres. The threshold lies above 20,000, the largest size with kept runs
+# (bench/tradeoff/runs), and a run on two threads sums its forces in another order each time anyway, so every run that
+# repeated bit for bit still does. Another order is the same physics, other round-off.
 BODY_ORDERS = ("auto", "packing", "sweep")
-SWEEP_ORDER_MIN_N = 50_000
+SWEEP_ORDER_MIN_N = 30_000
+# Params.potential_pairs: the bonding step's bounds (bond_range times a sphere's radius) make potential pairs out to the
+# bond range, 60 % of InteractionLoop's entries at 10,000 spheres and more, each a geometry call per step, until the
+# collider next runs. drop: one collider run right after bonding, with every bound at the radius plus the full
+# verletDist (as the bonding step's bounds have), drops them; keep: they stay; auto: drop by body_order's rule (from
+# SWEEP_ORDER_MIN_N spheres, or on two threads or more; LabTest.resolve_potential_pairs). The step took 0.79x at 2,000 spheres,
+# 0.95x at 10,000-20,000 and 0.90x at the lab cylinder (-j1, bench/README.md, session 31). The same physics, other round-off.
+POTENTIAL_PAIRS = ("auto", "keep", "drop")
 
 # particle shapes (Params.clump; specimen.clump_template): members on a line (2), a triangle (3), a tetrahedron (4)
 CLUMP_TEMPLATES = ("dimer", "trimer", "tetra")
@@ -279,7 +289,8 @@ class Params:
     clump: str = None  # particle shape (issue 10): None = spheres; a CLUMP_TEMPLATES name = each particle a rigid clump of that many spheres
     clump_overlap: float = 0.5  # 1 - (centre distance of neighbour members) / (2 member radius); 0: touching members
     dense_packing: bool = False  # grow the packing slowly towards random close packing (specimen.DENSE); reports its solid fraction
-    body_order: str = "auto"  # BODY_ORDERS: the spheres' id order (packing, sweep: along the longest axis; auto: sweep from SWEEP_ORDER_MIN_N spheres)
+    body_order: str = "auto"  # BODY_ORDERS: the spheres' id order (packing, sweep: along the longest axis; auto: sweep from SWEEP_ORDER_MIN_N spheres or on 2+ threads)
+    potential_pairs: str = "auto"  # POTENTIAL_PAIRS: the bonding range's potential pairs after bonding (keep, drop: one collider run; auto: drop by body_order's rule)
     end_cap: float = 0.0  # capped ends (issue 10): bonds between spheres whose centres lie within end_cap x radius of a platen face never break (0: off)
     # loading
     strain_rate: float = 0.5  # 1/s: platen closing speed / (H or D)
@@ -596,6 +607,8 @@ def _validate(p):
     if p.clump is not None and p.clump not in CLUMP_TEMPLATES:
         raise ParamError(f"clump ({cli_flag('clump')}) must be one of {', '.join(CLUMP_TEMPLATES)} (or None: spheres), got {p.clump!r}")
     _positive(p, ["clump_overlap"], allow_zero=True)
+    if p.potential_pairs not in POTENTIAL_PAIRS:
+        raise ParamError(f"potential_pairs ({cli_flag('potential_pairs')}) must be one of {', '.join(POTENTIAL_PAIRS)}, got {p.potential_pairs!r}")
     if p.body_order not in BODY_ORDERS:
         raise ParamError(f"body_order ({cli_flag('body_order')}) must be one of {', '.join(BODY_ORDERS)}, got {p.body_order!r}")
     if p.body_order == "sweep" and p.clump is not None:

@@ -87,7 +87,7 @@ class LabTest:
         abi.check()
         self.p, self.verbose = p, verbose
         pk = specimen.get_packing(p, verbose=verbose)
-        self.body_order, self.sort_axis = specimen.body_order(p, len(pk["r"])), 0  # the collider's initial sweep: YADE's default axis
+        self.body_order, self.sort_axis = specimen.body_order(p, len(pk["r"]), self.order_threads()), 0  # the collider's initial sweep: YADE's default axis
         if self.body_order == "sweep":  # ids along the longest axis, swept by the collider (Params.body_order)
             self.sort_axis, order = specimen.sweep_order(np.stack([pk["x"], pk["y"], pk["z"]], axis=1))
             pk = specimen.reordered(pk, order)
@@ -163,6 +163,9 @@ class LabTest:
             b = O.bodies[int(i)]
             b.state.vel = (0, 0, 0)
             b.state.angVel = (0, 0, 0)
+        self.potential_pairs = self.resolve_potential_pairs(p, len(self.ids))
+        if self.potential_pairs == "drop":
+            drop_potential_pairs()
         if p.law == "cohfrict":
             mat.normalCohesion, mat.shearCohesion = p.tensile_strength, p.cohesion
             for I in O.interactions:
@@ -227,6 +230,18 @@ class LabTest:
             # and 24 GB, session 9). The multiblock path tests the rank only in parallelMode.
             O.engines = O.engines + [w.VTKRecorder(iterPeriod=p.vtk, fileName=os.path.join(self.out.path, "vtk", "snap-"), recorders=rec,
                                                    multiblock=True, label="vtk")]
+
+    def order_threads(self):
+        """The thread count Params.body_order's auto goes by (specimen.body_order): the scene's OpenMP threads."""
+        from yade import O
+
+        return O.numThreads
+
+    def resolve_potential_pairs(self, p, n):
+        """Params.potential_pairs for this scene: 'keep' or 'drop' (auto: drop where specimen.order_free)."""
+        if p.potential_pairs == "auto":
+            return "drop" if specimen.order_free(n, self.order_threads()) else "keep"
+        return p.potential_pairs
 
     def set_rate(self, rate):
         """Move the platens towards each other at `rate` (1/s) of the initial loaded length. The sampler's period
@@ -524,6 +539,23 @@ def stop_after_step():
         O.stopAtIter = O.iter + 1
 
 
+def drop_potential_pairs():
+    """One run of the scene's collider that drops the potential pairs the bonding step's enlarged bounds found
+    (Params.potential_pairs): the bounds back at the spheres' radii plus the full verletDist. With its targetInterv
+    (adaptive sweep lengths) the run would give them no margin, as no body has moved since the bonding step, and the
+    collider would run again every few steps (bench/README.md, session 30: 54 runs in 600 steps at 20,000 spheres)."""
+    from yade import O
+    import yade.wrapper as w
+
+    c = next(e for e in O.engines if isinstance(e, w.InsertionSortCollider))
+    ti = c.targetInterv
+    c.targetInterv = 0
+    try:
+        c()
+    finally:
+        c.targetInterv = ti
+
+
 def stable_fraction(bond_range):
     """Stable step / PWaveTimeStep for bonds made up to bond_range (MEASURED.md, interpolated linearly)."""
     return float(np.interp(bond_range, [1.0, 1.5, 2.0, 2.5], [0.64, 0.64, 0.32, 0.20]))
@@ -670,7 +702,7 @@ def resume(folder, verbose=True):
     # a checkpoint written before the fast start (loading.py) existed: a constant rate, no strain_rate column
     t.__dict__.setdefault("rate", t.p.strain_rate)
     for k, v in dict(onset_bonds=1, onset_stress=None, ramp_steps=0, onset_step=None, onset_strain=None, body_order="packing",
-                     sort_axis=0).items():  # body_order: a checkpoint from before Params.body_order kept the packing's
+                     sort_axis=0, potential_pairs="keep").items():  # body_order, potential_pairs: a checkpoint from before them
         t.__dict__.setdefault(k, v)
     for k in SERIES_COLUMNS:
         t.series.setdefault(k, [t.p.strain_rate if k == "strain_rate" else math.nan] * len(t.series["step"]))

@@ -244,13 +244,22 @@ def sweep_order(xyz):
     return axis, np.argsort(X[:, axis], kind="stable")
 
 
-def body_order(p, n):
-    """Params.body_order resolved for a specimen of n spheres: 'sweep' or 'packing' (auto: sweep from
-    params.SWEEP_ORDER_MIN_N spheres on, never for clumps)."""
+def order_free(n, threads):
+    """Whether a run of n spheres on `threads` OpenMP threads may sum its forces in another order than the packing's
+    layout gives: from params.SWEEP_ORDER_MIN_N spheres on (above every size with kept runs), or on two threads or more
+    (whose force sums' order changes from run to run anyway). Below that, a run repeats bit for bit."""
     from . import params as P
 
+    if threads < 1:
+        raise ValueError(f"order_free: threads must be at least 1, got {threads}")
+    return n >= P.SWEEP_ORDER_MIN_N or threads >= 2
+
+
+def body_order(p, n, threads=1):
+    """Params.body_order resolved for a specimen of n spheres run on `threads` OpenMP threads: 'sweep' or 'packing'
+    (auto: sweep where order_free, never for clumps)."""
     if p.body_order == "auto":
-        return "sweep" if n >= P.SWEEP_ORDER_MIN_N and getattr(p, "clump", None) is None else "packing"
+        return "sweep" if order_free(n, threads) and getattr(p, "clump", None) is None else "packing"
     return p.body_order
 
 

@@ -1,6 +1,6 @@
 """Params.body_order: the spheres' ids along the specimen's longest axis (sweep), which the collider then sweeps, or
-in the packing's own order. Answers known independently: the axis and order of hand-made points, the threshold of
-auto, and that the numbering changes no physics (the same spheres at the same places, the same bonds, the same
+in the packing's own order. Answers known independently: the axis and order of hand-made points, the threshold and
+thread rule of auto, and that the numbering changes no physics (the same spheres at the same places, the same bonds, the same
 platen force before any bond breaks, to round-off)."""
 import numpy as np
 import pytest
@@ -27,14 +27,32 @@ def test_sweep_order_refuses_bad_centres(X):
         specimen.sweep_order(X)
 
 
-def test_auto_sweeps_from_the_threshold_and_never_clumps():
+def test_auto_sweeps_from_the_threshold_or_two_threads_and_never_clumps():
     p = P.resolve(test="compression", n=N)
     assert p.body_order == "auto"
-    assert specimen.body_order(p, P.SWEEP_ORDER_MIN_N - 1) == "packing"
+    assert specimen.body_order(p, P.SWEEP_ORDER_MIN_N - 1) == "packing"  # one thread: the packing's order below the threshold
+    assert specimen.body_order(p, P.SWEEP_ORDER_MIN_N - 1, threads=1) == "packing"
     assert specimen.body_order(p, P.SWEEP_ORDER_MIN_N) == "sweep"
+    assert specimen.body_order(p, N, threads=2) == "sweep"  # two threads: at any size
     assert specimen.body_order(P.resolve(test="compression", n=N, body_order="sweep"), N) == "sweep"
-    assert specimen.body_order(P.resolve(test="compression", n=P.SWEEP_ORDER_MIN_N, body_order="packing"), P.SWEEP_ORDER_MIN_N) == "packing"
-    assert specimen.body_order(P.resolve(test="compression", n=N, clump="dimer"), P.SWEEP_ORDER_MIN_N) == "packing"
+    assert specimen.body_order(P.resolve(test="compression", n=P.SWEEP_ORDER_MIN_N, body_order="packing"), P.SWEEP_ORDER_MIN_N, threads=2) == "packing"
+    clumps = P.resolve(test="compression", n=N, clump="dimer")
+    assert specimen.body_order(clumps, P.SWEEP_ORDER_MIN_N) == specimen.body_order(clumps, N, threads=2) == "packing"
+    with pytest.raises(ValueError, match="threads"):
+        specimen.body_order(p, N, threads=0)
+
+
+def test_the_scene_goes_by_its_own_threads_and_mpi_by_the_serial_rule():
+    from yade import O
+
+    from yade_concrete import mpi, scene
+
+    O.reset()
+    p = P.resolve(test="compression", n=N, seed=1, plots=False, progress=False, calibration=P.PROVISIONAL_NAME)
+    t = scene.LabTest(p, out=None, verbose=False)
+    assert t.order_threads() == O.numThreads
+    assert t.body_order == ("sweep" if O.numThreads >= 2 else "packing")
+    assert mpi.MpiLabTest.order_threads(t) == 1  # every rank numbers its spheres alike
 
 
 @pytest.mark.parametrize("kw", [dict(body_order="spatial"), dict(body_order="sweep", clump="dimer")])

@@ -101,6 +101,22 @@ def test_scaling_bench_keeps_the_body_orders_apart():
     assert "| -j1 sweep | 4000 |" in m.table(rows, exps) and "-j1 sweep: wall ~ N^1.34" in m.table(rows, exps)
 
 
+def test_scaling_bench_keeps_the_variants_apart():
+    # --body-orders sweep --potential-pairs keep,drop: rows and exponents for "sweep keep" and "sweep drop". keep: wall
+    # 10 s -> 80 s from 1,000 to 4,000 spheres (N^1.5); drop: 8 s -> 72 s, log(9) / log(4) = 1.585
+    import math
+
+    m = _bench_scaling()
+    runs = [{"n": n, "threads": 2, "n_particles": n, "steps": 100, "wall_s": w, "fc_MPa": 30.0, "strain_rate": 1.0, "body_order": "sweep",
+             "potential_pairs": q} for q, walls in (("keep", (10.0, 80.0)), ("drop", (8.0, 72.0))) for n, w in zip((1000, 4000), walls)]
+    rows, exps = m.summarize(runs)
+    assert [(m.variant(r), r["n"]) for r in rows] == [("sweep drop", 1000), ("sweep drop", 4000), ("sweep keep", 1000), ("sweep keep", 4000)]
+    assert rows[0]["potential_pairs"] == "drop" and rows[0]["body_order"] == "sweep"
+    assert exps["2 sweep keep"]["wall_s"] == pytest.approx(1.5)
+    assert exps["2 sweep drop"]["wall_s"] == pytest.approx(math.log(9) / math.log(4))
+    assert "-j2 sweep drop | 1000 |" in m.table(rows, exps)
+
+
 def test_scaling_bench_table_only_reads_a_kept_benchmark_for_the_sizes_asked(tmp_path):
     """--table-only: no runs; the exponents of the sizes in --n only. Two sizes whose wall times are 10 and 80 s at
     1,000 and 4,000 spheres in 100 and 200 steps: wall log(8) / log(4) = 1.5, steps log(2) / log(4) = 0.5, time per

@@ -123,6 +123,20 @@ def run(n, threads, strain_rate, seed, fast_start=1.0, frame="absolute", damping
                                                                            **({} if potential_pairs is None else {"potential_pairs": potential_pairs}))
 
 
+def parse_variants(body_orders, potential_pairs):
+    """The (body_order, potential_pairs) of the runs from --body-orders and --potential-pairs (comma lists; None: the
+    scenes' own, passed as no option): every combination. A value not in params' lists, or one given twice, exits."""
+    def values(arg, flag, allowed):
+        if arg is None:
+            return [None]
+        vs = arg.split(",")
+        if any(v not in allowed for v in vs) or len(set(vs)) != len(vs):
+            sys.exit(f"bench_scaling.py: error: {flag} {arg}: give distinct ones of {', '.join(allowed)}")
+        return vs
+
+    return [(o, q) for o in values(body_orders, "--body-orders", P.BODY_ORDERS) for q in values(potential_pairs, "--potential-pairs", P.POTENTIAL_PAIRS)]
+
+
 def slope(xs, ys):
     """Least-squares slope of log(y) on log(x)."""
     return float(np.polyfit(np.log(xs), np.log(ys), 1)[0])
@@ -205,15 +219,7 @@ def main():
         return
     a.n = a.n or "1000,2000,4000,10000"
     ns, js = parse_sizes(a.n), [int(x) for x in a.threads.split(",")]
-    orders = [None] if a.body_orders is None else a.body_orders.split(",")
-    bad = [o for o in orders if o not in P.BODY_ORDERS]
-    if bad or len(set(orders)) != len(orders):
-        sys.exit(f"bench_scaling.py: error: --body-orders {a.body_orders}: give distinct ones of {', '.join(P.BODY_ORDERS)}")
-    pair_modes = [None] if a.potential_pairs is None else a.potential_pairs.split(",")
-    bad = [o for o in pair_modes if o not in P.POTENTIAL_PAIRS]
-    if bad or len(set(pair_modes)) != len(pair_modes):
-        sys.exit(f"bench_scaling.py: error: --potential-pairs {a.potential_pairs}: give distinct ones of {', '.join(P.POTENTIAL_PAIRS)}")
-    variants = [(o, q) for o in orders for q in pair_modes]
+    variants = parse_variants(a.body_orders, a.potential_pairs)
     if a.rates in ("measured", "fitted"):
         path = rates_path(a.damping_frame, a.damping)
         q = measured_rates(path, key="rate" if a.rates == "measured" else "fit_rate")

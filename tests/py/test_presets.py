@@ -117,6 +117,16 @@ def test_scaling_bench_keeps_the_variants_apart():
     assert "-j2 sweep drop | 1000 |" in m.table(rows, exps)
 
 
+def test_scaling_bench_variants_default_to_the_scenes_own_and_refuse_bad_ones():
+    m = _bench_scaling()
+    assert m.parse_variants(None, None) == [(None, None)]  # no option: the scenes' auto, one variant
+    assert m.parse_variants("sweep", "keep,drop") == [("sweep", "keep"), ("sweep", "drop")]
+    assert m.parse_variants(None, "drop") == [(None, "drop")]
+    for orders, pairs in (("spatial", None), ("sweep,sweep", None), (None, "prune")):
+        with pytest.raises(SystemExit, match="distinct ones of"):
+            m.parse_variants(orders, pairs)
+
+
 def test_scaling_bench_table_only_reads_a_kept_benchmark_for_the_sizes_asked(tmp_path):
     """--table-only: no runs; the exponents of the sizes in --n only. Two sizes whose wall times are 10 and 80 s at
     1,000 and 4,000 spheres in 100 and 200 steps: wall log(8) / log(4) = 1.5, steps log(2) / log(4) = 0.5, time per

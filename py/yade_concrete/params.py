@@ -237,8 +237,9 @@ SWEEP_ORDER_MIN_N = 30_000
 # bond range, 60 % of InteractionLoop's entries at 10,000 spheres and more, each a geometry call per step, until the
 # collider next runs. drop: one collider run right after bonding, with every bound at the radius plus the full
 # verletDist (as the bonding step's bounds have), drops them; keep: they stay; auto: drop by body_order's rule (from
-# SWEEP_ORDER_MIN_N spheres, or on two threads or more; LabTest.resolve_potential_pairs). The step took 0.79x at 2,000 spheres,
-# 0.95x at 10,000-20,000 and 0.90x at the lab cylinder (-j1, bench/README.md, session 31). The same physics, other round-off.
+# SWEEP_ORDER_MIN_N spheres, or on two threads or more; LabTest.resolve_potential_pairs). Whole tests (bench/README.md,
+# session 31): 0.81-0.89x at -j1 over 2,000-20,000 spheres in the packing's order; in sweep order 0.96x at -j2 at
+# 10,000, no gain beyond the noise at 20,000 (-j2), 40,000 (-j1) and the lab cylinder. The same physics, other round-off.
 POTENTIAL_PAIRS = ("auto", "keep", "drop")
 
 # particle shapes (Params.clump; specimen.clump_template): members on a line (2), a triangle (3), a tetrahedron (4)

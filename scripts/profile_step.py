@@ -60,11 +60,10 @@ p = P.resolve(test="compression", plots=False, progress=False, calibration=P.PRO
 t = scene.LabTest(p, out=None, verbose=False)
 collider = next(e for e in O.engines if isinstance(e, wrapper.InsertionSortCollider))
 if a.collide_after_bonding:
-    ti = collider.targetInterv
     if a.full_sweep:
-        collider.targetInterv = 0
-    collider()
-    collider.targetInterv = ti
+        scene.drop_potential_pairs()  # what --potential-pairs drop does
+    else:
+        collider()  # session 30's: the adaptive sweep length from zero displacement
 if a.direct:
     O.engines = [e for e in O.engines if e.label != "forceFlush"]
 if a.timing:

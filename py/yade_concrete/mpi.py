@@ -39,7 +39,7 @@ import time
 
 import numpy as np
 
-from . import measure, params as P
+from . import measure, params as P, specimen
 from . import scene as S
 
 OMPI_LOOPBACK = dict(OMPI_MCA_btl="self,vader,tcp", OMPI_MCA_btl_tcp_if_include="lo", OMPI_MCA_oob_tcp_if_include="lo",
@@ -147,9 +147,7 @@ class MpiLabTest(S.LabTest):
         if self.n_workers < 1:
             raise P.ParamError("mpi: at least one worker is needed (mpy.initialize(1 + workers))")
         # subdomains: equal-count slabs along the specimen's longest axis; platens stay with the master (0)
-        X = np.stack([np.asarray(self.pk[k], float) for k in ("x", "y", "z")], axis=1)
-        self.split_axis = int(np.argmax(X.max(axis=0) - X.min(axis=0)))
-        order = np.argsort(X[:, self.split_axis], kind="stable")
+        self.split_axis, order = specimen.sweep_order(np.stack([np.asarray(self.pk[k], float) for k in ("x", "y", "z")], axis=1))
         self.owner = np.empty(len(self.ids), dtype=np.int64)
         for k, chunk in enumerate(np.array_split(order, self.n_workers)):
             self.owner[chunk] = k + 1

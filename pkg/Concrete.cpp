@@ -9,6 +9,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <array>
+#include <mutex>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -19,7 +20,7 @@
 
 namespace yade {
 
-YADE_PLUGIN((ConcreteMat)(ConcretePhys)(Ip2_ConcreteMat_ConcreteMat_ConcretePhys)(ConcreteConfinement)(Law2_ScGeom_ConcretePhys_Concrete)(ConcreteForceFlush)(ConcreteAffineDamping));
+YADE_PLUGIN((ConcreteMat)(ConcretePhys)(Ip2_ConcreteMat_ConcreteMat_ConcretePhys)(ConcreteConfinement)(Law2_ScGeom_ConcretePhys_Concrete)(ConcreteForceFlush)(ConcreteAffineDamping)(ConcreteInteractionOrder));
 CREATE_LOGGER(Ip2_ConcreteMat_ConcreteMat_ConcretePhys);
 CREATE_LOGGER(Law2_ScGeom_ConcretePhys_Concrete);
 CREATE_LOGGER(ConcreteAffineDamping);
@@ -433,6 +434,25 @@ bool Law2_ScGeom_ConcretePhys_Concrete::buffersLive()
 		}
 	}
 	return bufferLive;
+}
+
+void ConcreteInteractionOrder::action()
+{
+	InteractionContainer&                ic = *scene->interactions;
+	const std::lock_guard<std::mutex>    lock(ic.drawloopmutex); // the OpenGL view walks the container too
+	const size_t                         n = ic.size();
+	std::vector<shared_ptr<Interaction>> all(n);
+	for (size_t i = 0; i < n; i++)
+		all[i] = ic[i];
+	std::sort(all.begin(), all.end(), [](const shared_ptr<Interaction>& a, const shared_ptr<Interaction>& b) {
+		return std::less<const Interaction*>()(a.get(), b.get());
+	});
+	moved = 0;
+	for (size_t i = 0; i < n; i++) {
+		if (ic[i] != all[i]) moved++;
+		ic[i]         = all[i];
+		ic[i]->linIx = int(i);
+	}
 }
 
 void ConcreteForceFlush::action()

@@ -249,4 +249,22 @@ public:
 };
 REGISTER_SERIALIZABLE(ConcreteAffineDamping);
 
+// clang-format off
+class ConcreteInteractionOrder : public GlobalEngine {
+public:
+	void action() override;
+	YADE_CLASS_BASE_DOC_ATTRS(ConcreteInteractionOrder, GlobalEngine,
+		"Puts the interaction container in the order of its :yref:`Interaction` objects' addresses, i.e. mostly the order in "
+		"which the collider made them (yade-concrete plugin). Run it once, ``ConcreteInteractionOrder()()``, after a collider "
+		"run that erased many interactions: YADE 2023.02a's InteractionContainer.erase moves the container's last entry into "
+		"each freed slot, so that InteractionLoop then walks the heap in a scrambled order that the hardware prefetcher "
+		"cannot follow. The interactions themselves stay the same; only the loop's order changes, and with it the order "
+		"in which the contact forces are summed (round-off). Holds the container's draw-loop lock while it works, as "
+		"YADE's own erase does.",
+		((long, moved, 0, Attr::readonly, "How many entries the last run moved."))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(ConcreteInteractionOrder);
+
 } // namespace yade

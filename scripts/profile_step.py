@@ -16,7 +16,8 @@ collider run once more right after the scene is built, so that the loop carries 
 `--full-sweep` with it: that run gives every bound the
 full verletDist, as the bonding step's bounds have, instead of the adaptive sweep length (targetInterv) that starts from
 zero displacement. `--diameter 0.15` times the lab cylinder instead of `--n N`; `--damping A`, `--body-order packing|sweep|auto`, `--potential-pairs
-keep|drop|auto` (drop: the scenes' own collider run after bonding, the same as `--collide-after-bonding --full-sweep`): those
+keep|drop|auto` (drop: the scenes' own collider run after bonding and the interactions' order restored, the same as
+`--collide-after-bonding --full-sweep --interaction-order`; without `--interaction-order`, session 31's drop): those
 Params (bench/README.md, session 30: the lab cylinder's engines in both body orders).
 """
 import argparse
@@ -42,7 +43,12 @@ ap.add_argument("--collide-after-bonding", action="store_true",
 ap.add_argument("--full-sweep", action="store_true",
                 help="with --collide-after-bonding: that run with the collider's targetInterv 0, so that every bound gets the full "
                      "verletDist (the adaptive sweep length would start from the bonding step's zero displacement: a collider run every few steps)")
+ap.add_argument("--interaction-order", action="store_true",
+                help="with --collide-after-bonding --full-sweep: then ConcreteInteractionOrder, the container back in its objects' "
+                     "memory order, as the scenes' drop does since session 32 (without it: session 31's drop)")
 a = ap.parse_args(sys.argv[1:])
+if a.interaction_order and not (a.collide_after_bonding and a.full_sweep):
+    ap.error("--interaction-order needs --collide-after-bonding --full-sweep (the order is restored after that run's erases)")
 if "yade" not in sys.modules:
     from yade_concrete import boot; boot.boot()
 from yade_concrete import params as P, scene
@@ -60,8 +66,10 @@ p = P.resolve(test="compression", plots=False, progress=False, calibration=P.PRO
 t = scene.LabTest(p, out=None, verbose=False)
 collider = next(e for e in O.engines if isinstance(e, wrapper.InsertionSortCollider))
 if a.collide_after_bonding:
-    if a.full_sweep:
-        scene.drop_potential_pairs()  # what --potential-pairs drop does
+    if a.full_sweep:  # with --interaction-order: what --potential-pairs drop does
+        moved = scene.drop_potential_pairs(restore_order=a.interaction_order)
+        if a.interaction_order:
+            print(f"ConcreteInteractionOrder moved {moved} of {len(O.interactions)} entries")
     else:
         collider()  # session 30's: the adaptive sweep length from zero displacement
 if a.direct:

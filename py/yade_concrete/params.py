@@ -237,9 +237,11 @@ SWEEP_ORDER_MIN_N = 30_000
 # bond range, 60 % of InteractionLoop's entries at 10,000 spheres and more, each a geometry call per step, until the
 # collider next runs. drop: one collider run right after bonding, with every bound at the radius plus the full
 # verletDist (as the bonding step's bounds have), drops them; keep: they stay; auto: drop by body_order's rule (from
-# SWEEP_ORDER_MIN_N spheres, or on two threads or more; LabTest.resolve_potential_pairs). Whole tests (bench/README.md,
-# session 31): 0.81-0.89x at -j1 over 2,000-20,000 spheres in the packing's order; in sweep order 0.96x at -j2 at
-# 10,000, no gain beyond the noise at 20,000 (-j2), 40,000 (-j1) and the lab cylinder. The same physics, other round-off.
+# SWEEP_ORDER_MIN_N spheres, or on two threads or more; LabTest.resolve_potential_pairs). Since session 32 drop then
+# puts the interaction container back in its objects' order (ConcreteInteractionOrder: the run's erases scramble it).
+# Whole tests (bench/README.md, session 32): 0.75-0.83x at -j1 over 2,000-20,000 spheres in the packing's order, and
+# 0.79-0.83x at -j2 in sweep order (session 31, not ordered: 0.87x to 1.00x); the lab cylinder's step 0.86-0.89x.
+# The same physics, other round-off.
 POTENTIAL_PAIRS = ("auto", "keep", "drop")
 
 # particle shapes (Params.clump; specimen.clump_template): members on a line (2), a triangle (3), a tetrahedron (4)

@@ -539,11 +539,15 @@ def stop_after_step():
         O.stopAtIter = O.iter + 1
 
 
-def drop_potential_pairs():
+def drop_potential_pairs(restore_order=True):
     """One run of the scene's collider that drops the potential pairs the bonding step's enlarged bounds found
     (Params.potential_pairs): the bounds back at the spheres' radii plus the full verletDist. With its targetInterv
     (adaptive sweep lengths) the run would give them no margin, as no body has moved since the bonding step, and the
-    collider would run again every few steps (bench/README.md, session 30: 54 runs in 600 steps at 20,000 spheres)."""
+    collider would run again every few steps (bench/README.md, session 30: 54 runs in 600 steps at 20,000 spheres).
+    The run erases more than half of the container, and each erase moves its last entry into the freed slot; the
+    plugin's ConcreteInteractionOrder then puts the rest back in the order of their objects' memory, the collider's
+    order, which InteractionLoop walks faster (bench/README.md, session 32); restore_order=False leaves the container
+    as the erases left it (session 31's drop). Returns how many entries the order moved (0 without it)."""
     from yade import O
     import yade.wrapper as w
 
@@ -554,6 +558,11 @@ def drop_potential_pairs():
         c()
     finally:
         c.targetInterv = ti
+    if not restore_order:
+        return 0
+    order = w.ConcreteInteractionOrder()
+    order()
+    return order.moved
 
 
 def stable_fraction(bond_range):

@@ -440,10 +440,8 @@ void ConcreteInteractionOrder::action()
 {
 	InteractionContainer&                ic = *scene->interactions;
 	const std::lock_guard<std::mutex>    lock(ic.drawloopmutex); // the OpenGL view walks the container too
-	const size_t                         n = ic.size();
-	std::vector<shared_ptr<Interaction>> all(n);
-	for (size_t i = 0; i < n; i++)
-		all[i] = ic[i];
+	std::vector<shared_ptr<Interaction>> all(ic.begin(), ic.end());
+	const size_t                         n = all.size();
 	std::sort(all.begin(), all.end(), [](const shared_ptr<Interaction>& a, const shared_ptr<Interaction>& b) {
 		return std::less<const Interaction*>()(a.get(), b.get());
 	});

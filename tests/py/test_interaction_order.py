@@ -1,7 +1,7 @@
 """ConcreteInteractionOrder: the interaction container put back in its objects' memory order after the collider run of
 Params.potential_pairs' drop. Answers known independently: a permutation keeps every pair, a sort run twice moves
-nothing the second time, and YADE's own erase (which finds an entry by its index in the container) still removes exactly
-the pair it is given, so the indices were rewritten with the order. The response against keep is
+nothing the second time, and YADE's own erase (which finds an entry by the index it keeps in the interaction), run on
+every loose entry, leaves exactly the real pairs, so the indices were rewritten with the order. The response against keep is
 test_potential_pairs.py's (drop restores the order)."""
 import numpy as np
 import pytest

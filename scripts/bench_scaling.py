@@ -1,12 +1,13 @@
-"""Wall time of the C25 compression scene against particle count, at the quasi-static rate of each size (issue 7).
+"""Wall time of the C25 compression (or splitting) scene against particle count, at the quasi-static rate of each size (issue 7).
 
-/usr/bin/python3 scripts/bench_scaling.py [--n 1000,2000,4000,10000[,lab]] [--threads 1,2] [--repeats 2] [--rates transit|measured|fitted]
-    [--extrapolate] [--fast-start F] [--damping-frame affine] [--damping A] [--body-orders auto,packing] [--potential-pairs keep,drop]
-    [--out bench/scaling.json]
+/usr/bin/python3 scripts/bench_scaling.py [--test compression|brazilian] [--n 1000,2000,4000,10000[,lab]] [--threads 1,2] [--repeats 2]
+    [--rates transit|measured|fitted] [--extrapolate] [--fast-start F] [--damping-frame affine] [--damping A] [--body-orders auto,packing]
+    [--potential-pairs keep,drop] [--out bench/scaling.json]
 /usr/bin/python3 scripts/bench_scaling.py --table-only bench/scaling.json [--n 4000,10000,20000]   (no runs: a kept one's table)
 
 Each run is the user's command, `build/yade-concrete -jJ -n -x scripts/compression.py --calibration provisional
---n N --strain-rate r(N) --fast-start F --no-plots`, in a fresh process (F 1, the default: a constant rate; F > 1: the
+--n N --strain-rate r(N) --fast-start F --no-plots` (`--test brazilian`: scripts/brazilian.py, its rates from the
+splitting study, quasi_static_brazilian[...].json, and ft_MPa for fc_MPa), in a fresh process (F 1, the default: a constant rate; F > 1: the
 platens F times faster until damage begins, loading.py); sizes and thread counts alternate within a repeat, so
 that a slow spell of the shared host hits all of them. The rate r(N):
 - `transit` (default): the loading time is kept a fixed multiple of the wave transit time across the specimen
@@ -18,7 +19,7 @@ that a slow spell of the shared host hits all of them. The rate r(N):
 - `fitted`: the same rule read off the fit of each size's rate effect (quasi_static.json's "fit_rate",
   tradeoff.qs_fit_rate: where the fitted fc' is 2 % above its value at the slowest rate), to 3 significant digits.
 `lab` in --n is the lab cylinder itself (the lab preset's 150 mm at R = 2 mm, ~95,000 spheres, run as `--diameter
-0.15`: the packing `--preset lab` grows); a size larger than every one its study measured has no measured rate:
+0.15`: the packing `--preset lab` grows; in splitting its slice of length D/2, ~24,000 spheres); a size larger than every one its study measured has no measured rate:
 `--extrapolate` gives it the largest measured size's rate scaled by the study's exponent (params.size_scaled_rate, the
 rule a preset's rate follows to a larger specimen), and its runs say so ("rate_source").
 `--damping-frame affine` runs the scenes with the damping of the velocity fluctuation (Params.damping_frame,
@@ -51,16 +52,19 @@ from yade_concrete import params as P  # noqa: E402
 from yade_concrete.params import DAMPING_FRAMES  # noqa: E402
 
 LAB_DIAMETER = P.PRESETS["lab"]["compression"]["diameter"]
-LAB_N = P.estimate_n(P.resolve(preset="lab", test="compression", calibration="provisional"))  # `lab` in --n: its row's n
+LAB_NS = {t: P.estimate_n(P.resolve(preset="lab", test=t, calibration="provisional")) for t in P.TESTS}  # `lab` in --n: its row's n
+LAB_N = LAB_NS["compression"]
+STRENGTH = {"compression": "fc_MPa", "brazilian": "ft_MPa"}  # a run's strength (its summary's key), and the table's column
+STRENGTH_LABEL = {"fc_MPa": "fc' MPa", "ft_MPa": "ft MPa"}
 
 
-def parse_sizes(text):
-    """--n: sphere counts and `lab` (LAB_N, the lab cylinder), as ints; a clear error for anything else."""
+def parse_sizes(text, test="compression"):
+    """--n: sphere counts and `lab` (LAB_NS[test], the lab specimen), as ints; a clear error for anything else."""
     ns = []
     for tok in text.split(","):
         tok = tok.strip()
         if tok == "lab":
-            ns.append(LAB_N)
+            ns.append(LAB_NS[test])
         elif tok.isdigit() and int(tok) > 0:
             ns.append(int(tok))
         else:
@@ -68,12 +72,12 @@ def parse_sizes(text):
     return ns
 
 
-def size_args(n):
-    """The scene's options for a size: the lab cylinder by its diameter (the lab preset's packing), else --n."""
-    return ["--diameter", str(LAB_DIAMETER)] if n == LAB_N else ["--n", str(n)]
+def size_args(n, test="compression"):
+    """The scene's options for a size: the lab specimen by its diameter (the lab preset's packing), else --n."""
+    return ["--diameter", str(LAB_DIAMETER)] if n == LAB_NS[test] else ["--n", str(n)]
 
 
-def study_rates(q, ns, extrapolate, frame="absolute", damping=None):
+def study_rates(q, ns, extrapolate, frame="absolute", damping=None, test="compression"):
     """{n: (rate, source)} from a study's {n: rate}: its own rate where it measured the size; with `extrapolate`, a size
     beyond the largest it measured gets that size's rate scaled by the study's exponent (params.size_scaled_rate).
     None where a size has no rate (the caller names it)."""
@@ -84,17 +88,17 @@ def study_rates(q, ns, extrapolate, frame="absolute", damping=None):
         if n in q:
             out[n] = (q[n], "the study's rate at this size")
         elif extrapolate and n > top:
-            e = P.rate_exponent("compression", frame, alpha)[0]
-            out[n] = (P.size_scaled_rate(q[top], top, n, "compression", frame, alpha), f"n {top}'s {q[top]}/s scaled by (n/{top})^{e}")
+            e = P.rate_exponent(test, frame, alpha)[0]
+            out[n] = (P.size_scaled_rate(q[top], top, n, test, frame, alpha), f"n {top}'s {q[top]}/s scaled by (n/{top})^{e}")
         else:
             out[n] = None
     return out
 
 
-def rates_path(frame="absolute", damping=None):
+def rates_path(frame="absolute", damping=None, test="compression"):
     from yade_concrete.tradeoff import BASE, qs_name
 
-    return os.path.join(REPO, "bench", "tradeoff", qs_name("compression", frame, BASE["damping"] if damping is None else damping) + ".json")
+    return os.path.join(REPO, "bench", "tradeoff", qs_name(test, frame, BASE["damping"] if damping is None else damping) + ".json")
 
 
 def measured_rates(path=rates_path(), key="rate"):
@@ -107,20 +111,23 @@ def measured_rates(path=rates_path(), key="rate"):
         return {int(n): v[key] if key == "rate" else float(f"{v[key]:.3g}") for n, v in json.load(f).items() if v.get(key)}
 
 
-def run(n, threads, strain_rate, seed, fast_start=1.0, frame="absolute", damping=None, rate_source=None, body_order=None, potential_pairs=None):
+def run(n, threads, strain_rate, seed, fast_start=1.0, frame="absolute", damping=None, rate_source=None, body_order=None, potential_pairs=None,
+        test="compression"):
     with tempfile.TemporaryDirectory(prefix="bench-scaling-") as d:
         out = os.path.join(d, "run")
-        cmd = [os.path.join(REPO, "build", "yade-concrete"), f"-j{threads}", "-n", "-x", os.path.join(REPO, "scripts", "compression.py"),
-               "--calibration", "provisional", *size_args(n), "--seed", str(seed), "--strain-rate", str(strain_rate),
+        script = "compression.py" if test == "compression" else "brazilian.py"
+        cmd = [os.path.join(REPO, "build", "yade-concrete"), f"-j{threads}", "-n", "-x", os.path.join(REPO, "scripts", script),
+               "--calibration", "provisional", *size_args(n, test), "--seed", str(seed), "--strain-rate", str(strain_rate),
                "--fast-start", str(fast_start), "--damping-frame", frame, "--no-plots",
                "--out", out] + ([] if damping is None else ["--damping", str(damping)]) + ([] if body_order is None else ["--body-order", body_order])
         cmd += [] if potential_pairs is None else ["--potential-pairs", potential_pairs]
         s = run_summary(cmd, out, REPO)
-    return {k: s[k] for k in ("n_particles", "steps", "wall_s", "fc_MPa")} | dict(n=n, threads=threads, strain_rate=strain_rate, fast_start=fast_start,
+    return {k: s[k] for k in ("n_particles", "steps", "wall_s", STRENGTH[test])} | dict(n=n, threads=threads, strain_rate=strain_rate, fast_start=fast_start,
                                                                            fast_start_until=s.get("fast_start_until"), damping_frame=frame, damping=damping,
                                                                            **({} if rate_source is None else {"rate_source": rate_source}),
                                                                            **({} if body_order is None else {"body_order": body_order}),
-                                                                           **({} if potential_pairs is None else {"potential_pairs": potential_pairs}))
+                                                                           **({} if potential_pairs is None else {"potential_pairs": potential_pairs}),
+                                                                           **({} if test == "compression" else {"test": test}))
 
 
 def parse_variants(body_orders, potential_pairs):
@@ -160,9 +167,10 @@ def summarize(runs):
         for n in sorted({r["n"] for r in mine}):
             rs = [r for r in mine if r["n"] == n]
             wall = statistics.median(r["wall_s"] for r in rs)
+            k_s = strength_key(rs[0])
             row = {"threads": j, "n": n, "n_particles": rs[0]["n_particles"], "strain_rate": rs[0]["strain_rate"], "steps": rs[0]["steps"],
                    "wall_s": wall, "walls": [round(r["wall_s"], 2) for r in rs], "ms_per_step": 1e3 * wall / rs[0]["steps"],
-                   "fc_MPa": rs[0]["fc_MPa"], **{k: rs[0][k] for k in VARIANT_KEYS if rs[0].get(k)}}
+                   k_s: rs[0][k_s], **{k: rs[0][k] for k in VARIANT_KEYS if rs[0].get(k)}}
             rows.append(row)
             pts.append(row)
         if len(pts) >= 2:
@@ -171,11 +179,17 @@ def summarize(runs):
     return rows, exps
 
 
+def strength_key(r):
+    """The strength a run or row holds: ft_MPa for a splitting benchmark's (--test brazilian), else fc_MPa."""
+    return "ft_MPa" if "ft_MPa" in r else "fc_MPa"
+
+
 def table(rows, exps):
-    lines = ["| threads | n | spheres | rate /s | steps | wall s (median; runs) | ms per step | fc' MPa |", "|---|---|---|---|---|---|---|---|"]
+    k_s = strength_key(rows[0]) if rows else "fc_MPa"
+    lines = [f"| threads | n | spheres | rate /s | steps | wall s (median; runs) | ms per step | {STRENGTH_LABEL[k_s]} |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| -j{r['threads']}{' ' + variant(r) if variant(r) else ''} | {r['n']} | {r['n_particles']} | {r['strain_rate']} | {r['steps']} | {r['wall_s']:.1f} ({', '.join(map(str, r['walls']))}) "
-                     f"| {r['ms_per_step']:.2f} | {r['fc_MPa']:.2f} |")
+                     f"| {r['ms_per_step']:.2f} | {'none' if r[k_s] is None else format(r[k_s], '.2f')} |")
     lines.append("")
     for j, e in exps.items():
         lines.append(f"-j{j}: wall ~ N^{e['wall_s']:.2f} (steps N^{e['steps']:.2f}, time per step N^{e['ms_per_step']:.2f})")
@@ -184,6 +198,8 @@ def table(rows, exps):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--test", choices=P.TESTS, default="compression", help="the scene (default compression); brazilian: the splitting "
+                    "test, at its own study's rates")
     ap.add_argument("--n", default=None, help="the sizes (default 1000,2000,4000,10000; lab: the lab cylinder; with --table-only: every size kept)")
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--repeats", type=int, default=2)
@@ -211,19 +227,19 @@ def main():
                 runs = json.load(f)["runs"]
         except (OSError, ValueError, KeyError, TypeError) as e:
             sys.exit(f"bench_scaling.py: error: --table-only {a.table_only}: not a kept benchmark's JSON ({e.__class__.__name__}: {e})")
-        keep = None if a.n is None else set(parse_sizes(a.n))
+        keep = None if a.n is None else set(parse_sizes(a.n, a.test))
         runs = [r for r in runs if keep is None or r["n"] in keep]
         if len({r["n"] for r in runs}) < 2:
             sys.exit(f"bench_scaling.py: error: fewer than two sizes of {a.table_only} left (--n {a.n})")
         print(table(*summarize(runs)))
         return
     a.n = a.n or "1000,2000,4000,10000"
-    ns, js = parse_sizes(a.n), [int(x) for x in a.threads.split(",")]
+    ns, js = parse_sizes(a.n, a.test), [int(x) for x in a.threads.split(",")]
     variants = parse_variants(a.body_orders, a.potential_pairs)
     if a.rates in ("measured", "fitted"):
-        path = rates_path(a.damping_frame, a.damping)
+        path = rates_path(a.damping_frame, a.damping, a.test)
         q = measured_rates(path, key="rate" if a.rates == "measured" else "fit_rate")
-        got = study_rates(q, ns, a.extrapolate, a.damping_frame, a.damping)
+        got = study_rates(q, ns, a.extrapolate, a.damping_frame, a.damping, a.test)
         missing = [n for n in ns if got[n] is None]
         if missing:
             sys.exit(f"bench_scaling.py: error: no {a.rates} quasi-static rate for n {missing} in {os.path.relpath(path, REPO)} "
@@ -236,10 +252,11 @@ def main():
         for n in (ns if rep % 2 == 0 else ns[::-1]):
             for j in (js if (rep + ns.index(n)) % 2 == 0 else js[::-1]):
                 for order, pairs in (variants if (rep + ns.index(n) + js.index(j)) % 2 == 0 else variants[::-1]):
-                    r = run(n, j, rates[n], a.seed, a.fast_start, a.damping_frame, a.damping, sources[n], order, pairs)
+                    r = run(n, j, rates[n], a.seed, a.fast_start, a.damping_frame, a.damping, sources[n], order, pairs, a.test)
                     runs.append(r)
+                    k_s = STRENGTH[a.test]
                     print(f"repeat {rep + 1}: n {n} -j{j}{' ' + variant(r) if variant(r) else ''}: {r['n_particles']} spheres, {r['steps']} steps, "
-                          f"{r['wall_s']:.1f} s, fc' {'none' if r['fc_MPa'] is None else format(r['fc_MPa'], '.2f')} MPa", flush=True)
+                          f"{r['wall_s']:.1f} s, {STRENGTH_LABEL[k_s].split()[0]} {'none' if r[k_s] is None else format(r[k_s], '.2f')} MPa", flush=True)
                     # written after every run: a stopped benchmark keeps the runs it made ("complete": false)
                     save(a, runs, complete=len(runs) == a.repeats * len(ns) * len(js) * len(variants))
     print(table(*summarize(runs)))

@@ -133,11 +133,13 @@ QS_RATE_EXPONENT_FRAME = {"absolute": QS_RATE_EXPONENT, "affine": {"compression"
 # the same at another damping alpha (Params.damping; the two above are alpha 0.4's): {(frame, alpha): {test: exponent}},
 # from `scripts/tradeoff.py --quasi-static --tests <test> --damping-frame <frame> --damping <alpha>` (bench/tradeoff/
 # quasi_static*_<frame>_damping<alpha>.md). Alpha 0.2 with the affine damping (sessions 17-19): compression over n
-# 2000-20000, 3 seeds (n 2000 capped at 4/s, the grid's top); splitting over n 1000-20000, 3 seeds (n 1000 capped; at
-# n 20000 0.5/s was still +1.3 % against 0.25/s, so that size's reference may move with a slower rate). An alpha not in
+# 2000-20000, 3 seeds (n 2000 capped at 4/s, the grid's top); splitting over n 1000-20000, 3 seeds (n 1000 capped;
+# at n 20000 down to 0.125/s since session 33, where 0.5/s had been +1.3 % against 0.25/s: the size's fit rate went from
+# 0.783 to 0.625/s and the exponent from -0.571 to -0.630; the grades at n 10000 were calibrated, sessions 26-28, at
+# -0.571's 0.199/s, which their models hold). An alpha not in
 # it gets its frame's alpha 0.4 exponent (rate_exponent), and the rate's source says so; one above every alpha studied in
 # its frame gets a warning there (_size_rate), since the rate effect grows with alpha (session 17).
-QS_RATE_EXPONENT_DAMPING = {("affine", 0.2): {"compression": -0.293, "brazilian": -0.571}}
+QS_RATE_EXPONENT_DAMPING = {("affine", 0.2): {"compression": -0.293, "brazilian": -0.630}}
 QS_RATE_EXPONENT_BASE_DAMPING = 0.4  # the alpha of QS_RATE_EXPONENT_FRAME's studies
 RATE_BASIS_PRESET = "balanced"  # the rate a preset without one (lab) scales
 

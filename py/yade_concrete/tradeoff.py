@@ -62,6 +62,10 @@ QS_SLOWEST = {10000: 0.125, 20000: 0.125}
 # at 10,000 spheres (session 17), where 0.5/s was +1.0 % against 0.25/s, at the edge of qs_unsettled's half tolerance
 QS_RATES_FRAME = {"absolute": QS_RATES, "affine": [0.125, 0.25, 0.5, 1.0, 2.0, 4.0]}
 QS_SLOWEST_FRAME = {"absolute": QS_SLOWEST, "affine": {10000: 0.125}}
+# a study at another alpha than BASE's starts at QS_SLOWEST_DEFAULT, except where its own runs showed the peak still
+# moving there (qs_unsettled), keyed (frame, alpha, test): splitting at alpha 0.2 with the affine damping, where 0.5/s was
+# +1.3 % against 0.25/s at 20,000 spheres (three seeds, session 19), past half the tolerance (0.125/s since session 33)
+QS_SLOWEST_STUDY = {("affine", 0.2, "brazilian"): {20000: 0.125}}
 
 
 def qs_base(frame="absolute", damping=BASE["damping"]):
@@ -71,16 +75,19 @@ def qs_base(frame="absolute", damping=BASE["damping"]):
     return f if frame == "absolute" else dict(f, damping_frame=frame)
 
 
-def qs_rates(n, frame="absolute", damping=BASE["damping"]):
-    """The rates of the study at size n, slowest first (QS_SLOWEST_FRAME's slower rates belong to BASE's damping: a study
-    at another damping starts at QS_SLOWEST_DEFAULT)."""
-    slowest = QS_SLOWEST_FRAME[frame].get(n, QS_SLOWEST_DEFAULT) if damping == BASE["damping"] else QS_SLOWEST_DEFAULT
+def qs_rates(n, frame="absolute", damping=BASE["damping"], test="compression"):
+    """The rates of the study of `test` at size n, slowest first (QS_SLOWEST_FRAME's slower rates belong to BASE's
+    damping: a study at another damping starts at QS_SLOWEST_DEFAULT, or at its own QS_SLOWEST_STUDY rate)."""
+    if damping == BASE["damping"]:
+        slowest = QS_SLOWEST_FRAME[frame].get(n, QS_SLOWEST_DEFAULT)
+    else:
+        slowest = QS_SLOWEST_STUDY.get((frame, damping, test), {}).get(n, QS_SLOWEST_DEFAULT)
     return [r for r in QS_RATES_FRAME[frame] if r >= slowest]
 
 
 def qs_points(seeds=(1, 2), sizes=QS_N, test="compression", frame="absolute", damping=BASE["damping"]):
     """(test, fields, seed) of the quasi-static-rate study, cheapest first (the largest size at its slowest rate last)."""
-    return sorted(((test, dict(qs_base(frame, damping), n=n, strain_rate=r), s) for n in sizes for r in qs_rates(n, frame, damping) for s in seeds), key=cost_estimate)
+    return sorted(((test, dict(qs_base(frame, damping), n=n, strain_rate=r), s) for n in sizes for r in qs_rates(n, frame, damping, test) for s in seeds), key=cost_estimate)
 
 
 def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression", frame="absolute", damping=BASE["damping"]):
@@ -94,7 +101,7 @@ def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression", frame
     out = {}
     for n in sizes:
         rs = [r for r in recs if r["test"] == test and r["fields"] == dict(qs_base(frame, damping), n=n, strain_rate=r["fields"]["strain_rate"])
-              and r["fields"]["strain_rate"] in qs_rates(n, frame, damping) and r.get(k_s)]
+              and r["fields"]["strain_rate"] in qs_rates(n, frame, damping, test) and r.get(k_s)]
         rates = sorted({r["fields"]["strain_rate"] for r in rs})
         if QS_SLOWEST_DEFAULT not in rates:
             continue
@@ -107,7 +114,7 @@ def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression", frame
             row[v] = {k: statistics.mean(r[k] for r in sel) for k in (k_s, "steps", "wall_s")}
         for v in rates:
             row[v]["diff_pct"] = 100 * (row[v][k_s] / row[rates[0]][k_s] - 1)
-        ours = qs_rates(n, frame, damping)
+        ours = qs_rates(n, frame, damping, test)
         q = None  # until the size's slowest rate is run, no answer
         if rates[0] == ours[0]:
             for v in ours:

@@ -446,7 +446,8 @@ def test_the_grades_at_alpha_0_2_affine_load_by_their_damping_and_find_their_run
 def test_the_grades_at_alpha_0_2_affine_calibrated_at_n_10000_load_at_that_n_and_find_their_runs(grade, monkeypatch):
     """calibration/affine_damping0.2/n10000/<grade>.json (C20 and C30 session 27, C25 session 28): calibrated at n 10000
     against the lab table, the model holding the damping and the rates the n 2000 grades run at there (their 1/s and
-    0.5/s scaled by alpha 0.2's rule: 0.624/s and 0.199/s). `--grade G --n 10000 --damping-frame affine --damping 0.2`
+    0.5/s scaled by alpha 0.2's rule as it was then: 0.624/s and 0.199/s, 0.5 x 5^-0.571; since session 33's 0.125/s at
+    n 20000 the rule gives 0.5 x 5^-0.630 = 0.181/s in splitting). `--grade G --n 10000 --damping-frame affine --damping 0.2`
     loads it at those rates, unscaled and without a size note; at n 2000 the n 2000 grade loads. Its runs are found
     again in calibration/runs/."""
     import json
@@ -461,7 +462,7 @@ def test_the_grades_at_alpha_0_2_affine_calibrated_at_n_10000_load_at_that_n_and
     assert cal["resolution"]["n"] == 10000 and cal["target"]["fc_MPa"] == P.LAB[grade]["fc_MPa"]
     assert (cal["model"]["damping_frame"], cal["model"]["damping"]) == ("affine", 0.2)
     for test, rate in (("compression", 0.624), ("brazilian", 0.199)):
-        assert rate == P.size_scaled_rate({"compression": 1.0, "brazilian": 0.5}[test], 2000, 10000, test, "affine", 0.2)
+        assert cal["model"][test]["strain_rate"] == rate
         p = P.resolve(test=test, grade=grade, n=10000, damping_frame="affine", damping=0.2)
         assert p.calibration == folder and p.size_note is None and p.calibration_note is None and p.strain_rate == rate
         assert (p.young, p.confinement_factor) == (cal["material"]["young"], cal["model"]["confinement_factor"])
@@ -481,7 +482,7 @@ def test_a_model_gives_a_test_its_own_fields():
 
 def test_a_grade_calibrated_at_its_own_splitting_rate_runs_at_it(tmp_path):
     """A calibration whose model holds the splitting test's rate: that test runs at it at the calibrated n, scaled to a
-    larger specimen by the damping's rate rule (by hand: 0.5 (10000/2000)^-0.571 = 0.19947 -> 0.199/s at affine 0.2);
+    larger specimen by the damping's rate rule (by hand: 0.5 (10000/2000)^-0.630 = 0.18139 -> 0.181/s at affine 0.2);
     compression keeps its frame's balanced preset (2/s; 2 (10000/2000)^-0.293 = 1.248 -> 1.25/s); --strain-rate and an
     asked-for preset win; Setup.fields pins the model's rate in a run's fields, and --rate-factor scales that rate."""
     import json
@@ -494,7 +495,7 @@ def test_a_grade_calibrated_at_its_own_splitting_rate_runs_at_it(tmp_path):
     b = P.resolve(test="brazilian", **kw)
     assert b.strain_rate == 0.5 and b.fast_start == 1.0 and b.end_cap == 0.0 and "C25's calibrated 0.5/s at n 2000" in b.strain_rate_source
     b = P.resolve(test="brazilian", n=10000, **kw)
-    assert b.strain_rate == 0.199 and "scaled to n 10000" in b.strain_rate_source
+    assert b.strain_rate == 0.181 and "scaled to n 10000" in b.strain_rate_source
     c = P.resolve(test="compression", **kw)
     assert c.strain_rate == 2.0 and c.end_cap == 2.0 and "balanced preset" in c.strain_rate_source
     assert P.resolve(test="compression", n=10000, **kw).strain_rate == 1.25

@@ -198,6 +198,11 @@ def test_a_study_at_another_damping_keeps_its_own_runs_and_files():
     # the slower rate where the default study's peak still moved is that study's: another damping starts at 0.25/s
     assert T.qs_rates(10000, "affine") == [0.125, 0.25, 0.5, 1.0, 2.0, 4.0]
     assert T.qs_rates(10000, "affine", 0.2) == [0.25, 0.5, 1.0, 2.0, 4.0]
+    # unless its own runs showed the peak still moving (QS_SLOWEST_STUDY): splitting at 0.2 at 20,000 spheres, where
+    # session 19's three seeds gave 3.84 MPa at 0.25/s and 3.89 at 0.5/s (+1.3 %, past half the 2 % tolerance)
+    assert T.qs_rates(20000, "affine", 0.2, "brazilian") == [0.125, 0.25, 0.5, 1.0, 2.0, 4.0]
+    assert T.qs_rates(20000, "affine", 0.2) == T.qs_rates(10000, "affine", 0.2, "brazilian") == [0.25, 0.5, 1.0, 2.0, 4.0]
+    assert [p[1]["strain_rate"] for p in T.qs_points((1,), (20000,), "brazilian", "affine", 0.2)][-1] == 0.125
 
     def rec(rate, fc, damping):
         return {"test": "compression", "fields": dict(T.qs_base("affine", damping), n=4000, strain_rate=rate), "seed": 1, "fc_MPa": fc,
@@ -373,7 +378,7 @@ def test_the_fast_starts_limit_with_the_affine_damping_lies_between_the_kept_run
 def test_another_alpha_scales_a_larger_specimens_rate_by_its_own_exponent():
     """Alpha 0.2 with the affine damping has exponents of its own (QS_RATE_EXPONENT_DAMPING, its kept studies, session
     18): the balanced preset's 2/s at n 2000 with this damping (PRESET_FRAME), scaled to n 10000, is 2 x 5^-0.293 =
-    1.248 /s (alpha 0.4: 0.785 /s); splitting's 1/s is 5^-0.571 = 0.3989 /s. An alpha without a study gets its frame's
+    1.248 /s (alpha 0.4: 0.785 /s); splitting's 1/s is 5^-0.630 = 0.3625 /s (-0.571 = 0.3989 /s until session 33's 0.125/s at n 20000). An alpha without a study gets its frame's
     alpha 0.4 exponent, and the rate's source says so: NewtonIntegrator's damping at 0.8, 1/s x 5^-0.598 = 0.382 /s; an
     alpha above every one studied is warned of there, since the rate effect grows with alpha (session 17's sweep)."""
     import json
@@ -385,12 +390,14 @@ def test_another_alpha_scales_a_larger_specimens_rate_by_its_own_exponent():
     p = P.resolve(test="compression", n=10000, damping_frame="affine", damping=0.2, **pin)
     assert p.damping == 0.2 and p.strain_rate == 1.25
     assert "^-0.293 (affine damping)" in p.strain_rate_source and "measured at" not in p.strain_rate_source
-    assert P.resolve(test="brazilian", n=10000, damping_frame="affine", damping=0.2, **pin).strain_rate == 0.399
-    # a grade calibrated at this damping scales its own 1/s and 0.5/s: 5^-0.293 = 0.6240, 0.5 x 5^-0.571 = 0.1995 (C25 at
-    # n 10000 loads its calibration there since session 26, which holds those rates; C20 scales its own)
+    assert P.resolve(test="brazilian", n=10000, damping_frame="affine", damping=0.2, **pin).strain_rate == 0.363
+    # a grade calibrated at this damping scales its own 1/s and 0.5/s: to n 20000, 10^-0.293 = 0.5093 and 0.5 x 10^-0.630
+    # = 0.1172. At n 10000 the grades load their calibrations there (sessions 26-28), whose models hold the rates of the
+    # rule before session 33: 5^-0.293 = 0.6240 and 0.5 x 5^-0.571 = 0.1995 (the rule now: 0.5 x 5^-0.630 = 0.181)
     for grade in ("C20", "C25"):
-        g = dict(grade=grade, n=10000, damping_frame="affine", damping=0.2)
-        assert (P.resolve(test="compression", **g).strain_rate, P.resolve(test="brazilian", **g).strain_rate) == (0.624, 0.199)
+        g = dict(grade=grade, damping_frame="affine", damping=0.2)
+        assert (P.resolve(test="compression", n=20000, **g).strain_rate, P.resolve(test="brazilian", n=20000, **g).strain_rate) == (0.509, 0.117)
+        assert (P.resolve(test="compression", n=10000, **g).strain_rate, P.resolve(test="brazilian", n=10000, **g).strain_rate) == (0.624, 0.199)
     q = P.resolve(test="compression", n=10000, damping=0.8)
     assert q.strain_rate == 0.382 and "^-0.598, measured at damping 0.4" in q.strain_rate_source
     # above every alpha studied in its frame (0.4 here; 0.2 and 0.4 with the affine damping) the rate may be too fast,

@@ -378,9 +378,10 @@ def test_the_fast_starts_limit_with_the_affine_damping_lies_between_the_kept_run
 def test_another_alpha_scales_a_larger_specimens_rate_by_its_own_exponent():
     """Alpha 0.2 with the affine damping has exponents of its own (QS_RATE_EXPONENT_DAMPING, its kept studies, session
     18): the balanced preset's 2/s at n 2000 with this damping (PRESET_FRAME), scaled to n 10000, is 2 x 5^-0.293 =
-    1.248 /s (alpha 0.4: 0.785 /s); splitting's 1/s is 5^-0.630 = 0.3625 /s (-0.571 = 0.3989 /s until session 33's 0.125/s at n 20000). An alpha without a study gets its frame's
-    alpha 0.4 exponent, and the rate's source says so: NewtonIntegrator's damping at 0.8, 1/s x 5^-0.598 = 0.382 /s; an
-    alpha above every one studied is warned of there, since the rate effect grows with alpha (session 17's sweep)."""
+    1.248 /s (alpha 0.4: 0.785 /s); splitting's 1/s is 5^-0.630 = 0.3625 /s (5^-0.571 = 0.3989 /s until session 33's
+    0.125/s at n 20000). An alpha without a study gets its frame's alpha 0.4 exponent, and the rate's source says so:
+    NewtonIntegrator's damping at 0.8, 1/s x 5^-0.598 = 0.382 /s; an alpha above every one studied is warned of there,
+    since the rate effect grows with alpha (session 17's sweep)."""
     import json
     import os
 

@@ -320,16 +320,16 @@ def test_scaling_bench_extrapolates_a_rate_only_beyond_the_study_and_says_so():
 def test_scaling_bench_times_the_splitting_test_at_its_own_studys_rates():
     """--test brazilian: scripts/brazilian.py, the splitting study's file and exponent, ft in the table. `lab` is then the
     lab cylinder's slice of length D/2, a quarter of the cylinder: about 94,900 / 4 = 23,700 spheres. Extrapolated from
-    q = 0.5/s at n 16000 to n 128000 = 8 x 16000, alpha 0.2's splitting exponent e gives 0.5 x 8^e, not compression's."""
+    q = 0.5/s at n 16000 to n 128000 = 8 x 16000, alpha 0.2's splitting exponent gives 0.5 x 8^-0.630 = 0.1349 -> 0.135/s
+    (compression's would give 0.5 x 8^-0.293 = 0.272/s)."""
     import os
 
     m = _bench_scaling()
     assert m.parse_sizes("lab", "brazilian") == [m.LAB_NS["brazilian"]] and abs(4 * m.LAB_NS["brazilian"] - m.LAB_N) < 0.02 * m.LAB_N
     assert m.size_args(m.LAB_NS["brazilian"], "brazilian") == ["--diameter", "0.15"] and m.size_args(m.LAB_N, "brazilian") == ["--n", str(m.LAB_N)]
     assert os.path.basename(m.rates_path("affine", 0.2, "brazilian")) == "quasi_static_brazilian_affine_damping0.2.json"
-    e_split, e_comp = P.QS_RATE_EXPONENT_DAMPING[("affine", 0.2)]["brazilian"], P.QS_RATE_EXPONENT_DAMPING[("affine", 0.2)]["compression"]
     got = m.study_rates({2000: 1.0, 16000: 0.5}, [128000], True, "affine", 0.2, "brazilian")[128000]
-    assert got[0] == pytest.approx(float(f"{0.5 * 8 ** e_split:.3g}")) and got[0] != pytest.approx(float(f"{0.5 * 8 ** e_comp:.3g}"))
+    assert got[0] == 0.135 and "(n/16000)^-0.63" in got[1]
     runs = [{"n": n, "threads": 1, "n_particles": n, "steps": 100, "wall_s": w, "ft_MPa": 3.8, "strain_rate": 1.0, "test": "brazilian"}
             for n, w in ((1000, 10.0), (4000, 80.0))]
     text = m.table(*m.summarize(runs))

@@ -47,6 +47,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, "py"))
 from yade_concrete.tradeoff import scaling_rate as rate  # noqa: E402  (rate0 at n 2000, scaled as n^(-1/3))
+from yade_concrete.tradeoff import KEYS  # noqa: E402  (a test's strength first: fc_MPa, ft_MPa)
 from yade_concrete.output import run_summary, write_atomic  # noqa: E402
 from yade_concrete import params as P  # noqa: E402
 from yade_concrete.params import DAMPING_FRAMES  # noqa: E402
@@ -54,8 +55,7 @@ from yade_concrete.params import DAMPING_FRAMES  # noqa: E402
 LAB_DIAMETER = P.PRESETS["lab"]["compression"]["diameter"]
 LAB_NS = {t: P.estimate_n(P.resolve(preset="lab", test=t, calibration="provisional")) for t in P.TESTS}  # `lab` in --n: its row's n
 LAB_N = LAB_NS["compression"]
-STRENGTH = {"compression": "fc_MPa", "brazilian": "ft_MPa"}  # a run's strength (its summary's key), and the table's column
-STRENGTH_LABEL = {"fc_MPa": "fc' MPa", "ft_MPa": "ft MPa"}
+STRENGTH_LABEL = {"fc_MPa": "fc' MPa", "ft_MPa": "ft MPa"}  # the table's column for a run's strength (KEYS[test][0])
 
 
 def parse_sizes(text, test="compression"):
@@ -122,7 +122,7 @@ def run(n, threads, strain_rate, seed, fast_start=1.0, frame="absolute", damping
                "--out", out] + ([] if damping is None else ["--damping", str(damping)]) + ([] if body_order is None else ["--body-order", body_order])
         cmd += [] if potential_pairs is None else ["--potential-pairs", potential_pairs]
         s = run_summary(cmd, out, REPO)
-    return {k: s[k] for k in ("n_particles", "steps", "wall_s", STRENGTH[test])} | dict(n=n, threads=threads, strain_rate=strain_rate, fast_start=fast_start,
+    return {k: s[k] for k in ("n_particles", "steps", "wall_s", KEYS[test][0])} | dict(n=n, threads=threads, strain_rate=strain_rate, fast_start=fast_start,
                                                                            fast_start_until=s.get("fast_start_until"), damping_frame=frame, damping=damping,
                                                                            **({} if rate_source is None else {"rate_source": rate_source}),
                                                                            **({} if body_order is None else {"body_order": body_order}),
@@ -254,7 +254,7 @@ def main():
                 for order, pairs in (variants if (rep + ns.index(n) + js.index(j)) % 2 == 0 else variants[::-1]):
                     r = run(n, j, rates[n], a.seed, a.fast_start, a.damping_frame, a.damping, sources[n], order, pairs, a.test)
                     runs.append(r)
-                    k_s = STRENGTH[a.test]
+                    k_s = KEYS[a.test][0]
                     print(f"repeat {rep + 1}: n {n} -j{j}{' ' + variant(r) if variant(r) else ''}: {r['n_particles']} spheres, {r['steps']} steps, "
                           f"{r['wall_s']:.1f} s, {STRENGTH_LABEL[k_s].split()[0]} {'none' if r[k_s] is None else format(r[k_s], '.2f')} MPa", flush=True)
                     # written after every run: a stopped benchmark keeps the runs it made ("complete": false)

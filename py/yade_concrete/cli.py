@@ -44,9 +44,10 @@ def parser(test):
                          f"traffic in a large specimen), packing (the packing's own), auto (default: sweep from {P.SWEEP_ORDER_MIN_N:,} "
                          "spheres on, and at any size with -j2 or more; the same physics, other round-off; bench/README.md, sessions 30-31)")
     ap.add_argument(P.cli_flag("potential_pairs"), dest="potential_pairs", default=None, choices=P.POTENTIAL_PAIRS,
-                    help="the potential pairs that the bonding step's enlarged bounds found: drop (one collider run right after bonding, then "
-                         "the interactions back in their memory order: fewer entries in the interaction loop), keep (until the collider next runs), auto (default: drop where the "
-                         "body order's auto sweeps; the same physics, other round-off; bench/README.md, sessions 31-32)")
+                    help="the potential pairs that the bonding step's enlarged bounds found: drop (one collider run right after bonding, "
+                         "then the interactions back in their memory order: fewer entries in the interaction loop), keep (until the "
+                         "collider next runs), auto (default: drop where the body order's auto sweeps; the same physics, other "
+                         "round-off; bench/README.md, sessions 31-32)")
     ap.add_argument(P.cli_flag("confinement_signed"), dest="confinement_signed", action="store_const", const=True, default=None,
                     help="confinement option: the mean stress counts tensile contact forces too (see docs/strength_ratio.md)")
     ap.add_argument(P.cli_flag("confinement_all_contacts"), dest="confinement_all_contacts", action="store_const", const=True, default=None,

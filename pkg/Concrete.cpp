@@ -20,10 +20,11 @@
 
 namespace yade {
 
-YADE_PLUGIN((ConcreteMat)(ConcretePhys)(Ip2_ConcreteMat_ConcreteMat_ConcretePhys)(ConcreteConfinement)(Law2_ScGeom_ConcretePhys_Concrete)(ConcreteForceFlush)(ConcreteAffineDamping)(ConcreteInteractionOrder));
+YADE_PLUGIN((ConcreteMat)(ConcretePhys)(Ip2_ConcreteMat_ConcreteMat_ConcretePhys)(ConcreteConfinement)(Law2_ScGeom_ConcretePhys_Concrete)(ConcreteForceFlush)(ConcreteAffineDamping)(ConcreteRunningDamping)(ConcreteInteractionOrder));
 CREATE_LOGGER(Ip2_ConcreteMat_ConcreteMat_ConcretePhys);
 CREATE_LOGGER(Law2_ScGeom_ConcretePhys_Concrete);
 CREATE_LOGGER(ConcreteAffineDamping);
+CREATE_LOGGER(ConcreteRunningDamping);
 
 namespace {
 	const char* badValue(const ConcreteMat& m)
@@ -492,25 +493,31 @@ void ConcreteForceFlush::action()
 namespace {
 	// the bodies ConcreteAffineDamping fits and damps: those NewtonIntegrator moves and damps, a clump as one body
 	inline bool affineDamped(const shared_ptr<Body>& b) { return b && b->isDynamic() && !b->isClumpMember() && b->state->isDamped && b->state->mass > 0; }
+
+	// a damping engine's alpha in [0, 1), and NewtonIntegrator's own damping off (the bodies would be damped twice)
+	void checkDampingEngine(Scene* scene, const char* name, Real damping)
+	{
+		if (!(damping >= 0 && damping < 1)) {
+			std::ostringstream msg;
+			msg << name << ".damping = " << damping << " is invalid: it must be in [0, 1)";
+			throw std::invalid_argument(msg.str());
+		}
+		for (const auto& e : scene->engines) {
+			const NewtonIntegrator* newton = dynamic_cast<const NewtonIntegrator*>(e.get());
+			if (newton && !newton->dead && newton->damping != 0) {
+				scene->stopAtIter = scene->iter + 1;
+				std::ostringstream msg;
+				msg << name << ": NewtonIntegrator.damping is " << newton->damping
+				    << ", so every body would be damped twice; set it to 0 (this engine does the damping)";
+				throw std::invalid_argument(msg.str());
+			}
+		}
+	}
 }
 
 void ConcreteAffineDamping::action()
 {
-	if (!(damping >= 0 && damping < 1)) {
-		std::ostringstream msg;
-		msg << "ConcreteAffineDamping.damping = " << damping << " is invalid: it must be in [0, 1)";
-		throw std::invalid_argument(msg.str());
-	}
-	for (const auto& e : scene->engines) {
-		const NewtonIntegrator* newton = dynamic_cast<const NewtonIntegrator*>(e.get());
-		if (newton && !newton->dead && newton->damping != 0) {
-			scene->stopAtIter = scene->iter + 1;
-			std::ostringstream msg;
-			msg << "ConcreteAffineDamping: NewtonIntegrator.damping is " << newton->damping
-			    << ", so every body would be damped twice; set it to 0 (this engine does the damping)";
-			throw std::invalid_argument(msg.str());
-		}
-	}
+	checkDampingEngine(scene, "ConcreteAffineDamping", damping);
 	scene->forces.sync();
 	const BodyContainer& bodies  = *scene->bodies;
 	const long           n       = long(bodies.size());
@@ -590,6 +597,63 @@ void ConcreteAffineDamping::action()
 		Real e = 0;
 		for (const auto& s : sums)
 			e += s.dissipated;
+		scene->energy->add(e, "nonviscDamp", nonviscDampIx, false);
+	}
+}
+
+void ConcreteRunningDamping::action()
+{
+	checkDampingEngine(scene, "ConcreteRunningDamping", damping);
+	if (!(std::isfinite(timeScale) && timeScale > 0)) {
+		std::ostringstream msg;
+		msg << "ConcreteRunningDamping.timeScale = " << timeScale << " is invalid: it must be finite and > 0 (the running mean's time scale, s)";
+		throw std::invalid_argument(msg.str());
+	}
+	scene->forces.sync();
+	const BodyContainer& bodies = *scene->bodies;
+	const long           n      = long(bodies.size());
+	if (long(meanVel.size()) != n || long(meanAngVel.size()) != n || long(seen.size()) != n) { // bodies added (or a loaded scene)
+		meanVel.resize(n, Vector3r::Zero());
+		meanAngVel.resize(n, Vector3r::Zero());
+		seen.resize(n, 0);
+	}
+	const int threads = maxThreads();
+	if (dissipated.size() != size_t(threads)) dissipated.resize(threads);
+	for (auto& d : dissipated)
+		d.value = 0;
+	const Real dt     = scene->dt;
+	const Real w      = -std::expm1(-dt / timeScale); // 1 - exp(-dt / tau): the running mean's weight of this step
+	const bool energy = scene->trackEnergy;
+#pragma omp parallel for schedule(static)
+	for (long i = 0; i < n; i++) {
+		const shared_ptr<Body>& b = bodies[i];
+		if (!affineDamped(b)) continue;
+		const State& st = *b->state;
+		if (!seen[i]) { // a body's means start from its velocity
+			meanVel[i]    = st.vel;
+			meanAngVel[i] = st.angVel;
+			seen[i]       = 1;
+		}
+		const Body::id_t id = b->getId();
+		Vector3r         f = scene->forces.getForce(id), m = scene->forces.getTorque(id);
+		if (b->isClump()) b->shape->cast<Clump>().addForceTorqueFromMembers(&st, scene, f, m);
+		const Vector3r vf = st.vel - meanVel[i], wf = st.angVel - meanAngVel[i];
+		Vector3r       df, dm;
+		for (int k = 0; k < 3; k++) {
+			df[k] = yade_concrete::dampingIncrement(f[k], vf[k], damping, Real(0.5) * dt / st.mass);
+			dm[k] = yade_concrete::dampingIncrement(m[k], wf[k], damping, b->isAspherical() || st.inertia[k] <= 0 ? Real(0) : Real(0.5) * dt / st.inertia[k]);
+		}
+		// synced container, one body per iteration: adds to this body's total directly (race-free)
+		scene->forces.addForceUnsynced(id, df);
+		scene->forces.addTorqueUnsynced(id, dm);
+		meanVel[i] += w * vf;
+		meanAngVel[i] += w * wf;
+		if (energy) dissipated[threadNum()].value += (vf.cwiseAbs().dot(f.cwiseAbs()) + wf.cwiseAbs().dot(m.cwiseAbs())) * damping * dt;
+	}
+	if (energy) {
+		Real e = 0;
+		for (const auto& d : dissipated)
+			e += d.value;
 		scene->energy->add(e, "nonviscDamp", nonviscDampIx, false);
 	}
 }

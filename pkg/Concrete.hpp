@@ -250,6 +250,46 @@ public:
 REGISTER_SERIALIZABLE(ConcreteAffineDamping);
 
 // clang-format off
+class ConcreteRunningDamping : public GlobalEngine {
+public:
+	void action() override;
+	// per-thread sums of the dissipated energy (scratch, reused every step), off one cache line
+	struct Dissipated {
+		Real value = 0;
+		char pad[64];
+	};
+	std::vector<Dissipated> dissipated;
+	DECLARE_LOGGER;
+	YADE_CLASS_BASE_DOC_ATTRS(ConcreteRunningDamping, GlobalEngine,
+		"Cundall's non-viscous damping, eq. (9) of [MaarifGaoLi]_ ($F-\\alpha\\,\\mathrm{sgn}(v)|F|$ per component), applied to "
+		"each body's velocity *fluctuation* about its own running-mean velocity (yade-concrete plugin). "
+		":yref:`ConcreteAffineDamping` takes out the steady motion that an affine field describes (a cylinder shortening "
+		"between platens); the steady motion of a disc split between two platens, of a barrel or of a crack opening is not "
+		"affine. Here each body's reference is the exponential running mean of its own velocity, $\\bar v \\leftarrow \\bar v + "
+		"(1-e^{-\\Delta t/\\tau})(v-\\bar v)$ every step (the same for $\\omega$): any motion that changes slowly against "
+		":yref:`timeScale<ConcreteRunningDamping.timeScale>` $\\tau$ is not damped, vibrations faster than $\\tau$ are, as "
+		"NewtonIntegrator damps them; with $\\tau$ below the specimen's own slowest periods those are left undamped too. "
+		"Measured against ConcreteAffineDamping in the lab tests (yade-concrete's bench/README.md, session 34): no smaller "
+		"rate effect in splitting, and more scatter between rates in compression.\n\n"
+		"Every step, for the dynamic, damped (:yref:`State.isDamped`) bodies that are not clump members (a clump counts as one "
+		"body, with its members' forces): the damping's change of the force and torque of $v-\\bar v$ and $\\omega-\\bar\\omega$ "
+		"is added to ``O.forces`` (the second-order form of :yref:`NewtonIntegrator`, first order for the torque of an "
+		"aspherical body), then the means move towards $v$ and $\\omega$. A body first seen starts from its velocity. Place it "
+		"right before :yref:`NewtonIntegrator`, whose own :yref:`damping<NewtonIntegrator.damping>` must then be 0 (the "
+		"engine stops the run otherwise). Gravity is not damped. With ``O.trackEnergy`` it adds ``nonviscDamp`` to "
+		"``O.energy``.",
+		((Real, damping, 0.4, , "$\\alpha$ of eq. (9), in [0, 1)."))
+		((Real, timeScale, 0, , "$\\tau$ of the running mean [s], finite and > 0: the slowest vibration period that is still damped is about this."))
+		((std::vector<Vector3r>, meanVel, , Attr::readonly, "Each body's running-mean velocity $\\bar v$, by body id [m/s] (saved with the scene)."))
+		((std::vector<Vector3r>, meanAngVel, , Attr::readonly, "Each body's running-mean angular velocity $\\bar\\omega$, by body id [rad/s]."))
+		((std::vector<int>, seen, , (Attr::readonly | Attr::hidden), "1 where a body's means have started (by id)."))
+		((int, nonviscDampIx, -1, (Attr::hidden | Attr::noSave), "Index in O.energy"))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(ConcreteRunningDamping);
+
+// clang-format off
 class ConcreteInteractionOrder : public GlobalEngine {
 public:
 	void action() override;

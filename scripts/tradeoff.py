@@ -3,7 +3,7 @@ strain rate and damping around a base point; errors against the most accurate po
 (markdown + JSON) and a Pareto plot (error against wall time).
 
     /usr/bin/python3 scripts/tradeoff.py [--tests compression,brazilian] [--seeds 1,2,3] [--out bench/tradeoff]
-    /usr/bin/python3 scripts/tradeoff.py --quasi-static [--tests compression] [--seeds 1,2] [--n 1000,2000,4000,10000,20000] [--damping-frame affine] [--damping 0.2]
+    /usr/bin/python3 scripts/tradeoff.py --quasi-static [--tests compression] [--seeds 1,2] [--n 1000,2000,4000,10000,20000] [--damping-frame affine|running] [--damping 0.2] [--damping-transits 10]
 
     /usr/bin/python3 scripts/tradeoff.py --fast-start [--tests compression,brazilian] [--seeds 1,2,3] [--points fast,balanced,accurate,n4000,n10000,n20000]
 
@@ -38,11 +38,15 @@ with the damping of the velocity fluctuation (Params.damping_frame, ConcreteAffi
 every size, tradeoff.QS_SLOWEST_FRAME; up to 4/s, QS_RATES_FRAME), written to quasi_static[_<test>]_affine.json and .md.
 --damping A: the same study with the damping alpha A (tradeoff.BASE's: 0.4), written to
 quasi_static[_<test>][_<frame>]_dampingA.json and .md (session 17: how much of the rate effect is the damping's).
+--damping-frame running: with the damping of each body's fluctuation about its running-mean velocity
+(ConcreteRunningDamping, session 34; the affine study's rates), written to quasi_static[_<test>]_running[_dampingA].json;
+--damping-transits T its time scale in wave transits (Params.damping_transits otherwise), adding _transitsT.
 
 Every run is kept as one JSON in the results folder: a stopped sweep resumes where it was.
 """
 import argparse
 import json
+import math
 import os
 import sys
 
@@ -63,6 +67,8 @@ def main():
     ap.add_argument("--damping-frame", default="absolute", choices=DAMPING_FRAMES,
                     help="--quasi-static, --presets: the velocity the damping acts on (Params.damping_frame); affine writes quasi_static[_<test>]_affine")
     ap.add_argument("--damping", type=float, help="--quasi-static: the damping alpha of every run (default tradeoff.BASE's, 0.4; see above)")
+    ap.add_argument("--damping-transits", type=float, help="--quasi-static --damping-frame running: the running mean's time scale in wave "
+                                                           "transits (default Params.damping_transits; another writes ..._transitsT)")
     ap.add_argument("--fast-start", action="store_true", help="the fast start's effect and saving (see above)")
     ap.add_argument("--presets", action="store_true", help="the presets' rate under --damping-frame (see above)")
     ap.add_argument("--points", help="--fast-start: the points to run (labels of tradeoff.fs_points; default all)")
@@ -75,6 +81,10 @@ def main():
         sys.exit("tradeoff.py: error: --presets needs --damping-frame (the presets themselves are NewtonIntegrator's: see the sweep)")
     if a.damping is not None and not a.quasi_static:
         sys.exit("tradeoff.py: error: --damping goes with --quasi-static")
+    if a.damping_transits is not None and not (a.quasi_static and a.damping_frame == "running"):
+        sys.exit("tradeoff.py: error: --damping-transits goes with --quasi-static --damping-frame running")
+    if a.damping_transits is not None and not (math.isfinite(a.damping_transits) and a.damping_transits > 0):
+        sys.exit(f"tradeoff.py: error: --damping-transits must be a finite number > 0, got {a.damping_transits:g}")
     if a.damping is not None and not 0 <= a.damping < 1:
         sys.exit(f"tradeoff.py: error: --damping must be in [0, 1), got {a.damping:g}")
     if a.grades and not a.fast_start:
@@ -186,18 +196,22 @@ def quasi_static(a, tradeoff, output):
         k_s = tradeoff.KEYS[test][0]
         frame = a.damping_frame
         damping = tradeoff.BASE["damping"] if a.damping is None else a.damping
-        recs = collect(a, tradeoff.qs_points(seeds, sizes, test, frame, damping), tradeoff, lambda test, fields, seed, r: f"{test} n {fields['n']} rate {fields['strain_rate']} "
+        transits = a.damping_transits
+        recs = collect(a, tradeoff.qs_points(seeds, sizes, test, frame, damping, transits), tradeoff, lambda test, fields, seed, r: f"{test} n {fields['n']} rate {fields['strain_rate']} "
                        f"seed {seed}: {k_s} {r[k_s]:.3f} {r['steps']} steps {r['wall_s']:.1f} s")
         # the table: every size whose runs are kept, not only those run now
-        recs += collect(argparse.Namespace(**dict(vars(a), table_only=True)), [p for p in tradeoff.qs_points(seeds, test=test, frame=frame, damping=damping) if p[1]["n"] not in sizes],
+        recs += collect(argparse.Namespace(**dict(vars(a), table_only=True)), [p for p in tradeoff.qs_points(seeds, test=test, frame=frame, damping=damping, transits=transits)
+                                                                         if p[1]["n"] not in sizes],
                         tradeoff, None)
-        qs = tradeoff.quasi_static(recs, test=test, frame=frame, damping=damping)
-        name = tradeoff.qs_name(test, frame, damping)
+        qs = tradeoff.quasi_static(recs, test=test, frame=frame, damping=damping, transits=transits)
+        name = tradeoff.qs_name(test, frame, damping, transits)
         output.write_json(os.path.join(a.out, name + ".json"), {str(n): v for n, v in qs.items()})
         what = {"compression": "fc'", "brazilian": "ft"}[test]
-        flag = ("" if frame == "absolute" else f" --damping-frame {frame}") + ("" if damping == tradeoff.BASE["damping"] else f" --damping {damping:g}")
+        flag = (("" if frame == "absolute" else f" --damping-frame {frame}") + ("" if damping == tradeoff.BASE["damping"] else f" --damping {damping:g}")
+                + ("" if transits is None else f" --damping-transits {transits:g}"))
         lines = [f"`/usr/bin/python3 scripts/tradeoff.py --quasi-static --tests {test} --seeds {a.seeds}{flag}`: {a.grade} {test} (the provisional set), "
-                 f"damping {damping:g}{'' if frame == 'absolute' else ' of the velocity fluctuation (' + frame + ')'}, dt_safety {tradeoff.BASE['dt_safety']}; {what} is the mean over the seeds, its change against "
+                 f"damping {damping:g}{'' if frame == 'absolute' else ' of the velocity fluctuation (' + frame + ')'}"
+                 f"{'' if frame != 'running' else ' over ' + format(tradeoff.qs_base(frame, damping, transits)['damping_transits'], 'g') + ' wave transits'}, dt_safety {tradeoff.BASE['dt_safety']}; {what} is the mean over the seeds, its change against "
                  f"the slowest rate in %. The quasi-static rate is the fastest one within {tradeoff.QS_TOL_PCT:g} % (with every slower one); "
                  f"'-': a rate not in that size's study (tradeoff.qs_rates).", "",
                  "| n | seeds | " + " | ".join(f"{v:g}/s: {what} MPa (change %), steps" for v in tradeoff.QS_RATES_FRAME[frame]) + " | quasi-static rate | fit f0 + a rate^p: f0 MPa, p (slowest rate against f0 %) | the fit's quasi-static rate |",

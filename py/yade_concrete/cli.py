@@ -30,15 +30,16 @@ def parser(test):
     ap.add_argument("--resume", default=None, metavar="FOLDER", help="continue the run in FOLDER from its last checkpoint (other options are taken from it)")
     types = {f.name: f.type for f in dataclasses.fields(P.Params)}
     for name in ("n", "radius", "diameter", "aspect", "size_spread", "seed", "strain_rate", "fast_start", "fast_start_until", "fast_start_load", "fast_start_ramp",
-                 "damping", "young", "poisson", "friction_angle", "density", "cohesion", "tensile_strength", "bond_range", "dt_safety", "stop_fraction", "strain_limit", "sample_every",
+                 "damping", "damping_transits", "young", "poisson", "friction_angle", "density", "cohesion", "tensile_strength", "bond_range", "dt_safety", "stop_fraction", "strain_limit", "sample_every",
                  "platen_friction", "platen_young", "cpm_rel_ductility", "agree_tol", "checkpoint_every",
                  "confinement_factor", "confinement_cap", "weibull_modulus", "rolling_friction", "rolling_stiffness", "end_cap"):
         t = types[name]
         conv = int if t in (int, "int") or name in ("n", "seed", "sample_every", "checkpoint_every") else float
         ap.add_argument(P.cli_flag(name), dest=name, type=conv, default=None)
     ap.add_argument(P.cli_flag("damping_frame"), dest="damping_frame", default=None, choices=P.DAMPING_FRAMES,
-                    help="the velocity the damping acts on: absolute (NewtonIntegrator's, default) or affine (its fluctuation about the "
-                         "specimen's best-fit affine velocity field: ConcreteAffineDamping; a smaller rate effect, bench/README.md)")
+                    help="the velocity the damping acts on: absolute (NewtonIntegrator's, default), affine (its fluctuation about the "
+                         "specimen's best-fit affine velocity field: ConcreteAffineDamping; a smaller rate effect, bench/README.md) or "
+                         "running (about each body's running-mean velocity over --damping-transits wave transits: ConcreteRunningDamping)")
     ap.add_argument(P.cli_flag("body_order"), dest="body_order", default=None, choices=P.BODY_ORDERS,
                     help=f"the spheres' id order: sweep (along the specimen's longest axis, which the collider sweeps: less memory "
                          f"traffic in a large specimen), packing (the packing's own), auto (default: sweep from {P.SWEEP_ORDER_MIN_N:,} "

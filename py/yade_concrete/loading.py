@@ -83,7 +83,8 @@ MAX_STRAIN_PER_TRANSIT = 3.2e-4
 # n 2000) E came out 11.5 % and 7.8 % low in compression, at 1.5e-4 (8/s) within 0.8 % (bench/tradeoff/presets_affine.md
 # and its runs); the kinetic energy of the fast start decays more slowly, most likely because the affine fit leaves the
 # specimen's nearly affine vibration undamped
-MAX_STRAIN_PER_TRANSIT_FRAME = {"absolute": MAX_STRAIN_PER_TRANSIT, "affine": 1.6e-4}
+# with the running-mean damping (session 34) not measured: the affine frame's, the lower of the two
+MAX_STRAIN_PER_TRANSIT_FRAME = {"absolute": MAX_STRAIN_PER_TRANSIT, "affine": 1.6e-4, "running": 1.6e-4}
 
 
 def max_fast_start(rate, transit, frame="absolute"):

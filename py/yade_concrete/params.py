@@ -129,7 +129,10 @@ QS_RATE_EXPONENT = {"compression": -0.598, "brazilian": -0.481}
 # the 0.125/s reference at n 10000 of session 17, -0.583 without it; splitting over n 1000-10000 only). Its quasi-static
 # rates are higher at every size, but splitting's fall more steeply: its balanced 1/s scaled to n 10000 is 0.357/s
 # (NewtonIntegrator's: 0.461/s), at a smaller error.
-QS_RATE_EXPONENT_FRAME = {"absolute": QS_RATE_EXPONENT, "affine": {"compression": -0.581, "brazilian": -0.640}}
+# The running-mean damping (damping_frame "running", session 34) at alpha 0.4 is not studied: the steeper of the two
+# frames' exponents (the slower rate at every larger size, never faster than measured for either)
+QS_RATE_EXPONENT_FRAME = {"absolute": QS_RATE_EXPONENT, "affine": {"compression": -0.581, "brazilian": -0.640},
+                          "running": {"compression": -0.598, "brazilian": -0.640}}
 # the same at another damping alpha (Params.damping; the two above are alpha 0.4's): {(frame, alpha): {test: exponent}},
 # from `scripts/tradeoff.py --quasi-static --tests <test> --damping-frame <frame> --damping <alpha>` (bench/tradeoff/
 # quasi_static*_<frame>_damping<alpha>.md). Alpha 0.2 with the affine damping (sessions 17-19): compression over n
@@ -139,7 +142,10 @@ QS_RATE_EXPONENT_FRAME = {"absolute": QS_RATE_EXPONENT, "affine": {"compression"
 # -0.571's 0.199/s, which their models hold). An alpha not in
 # it gets its frame's alpha 0.4 exponent (rate_exponent), and the rate's source says so; one above every alpha studied in
 # its frame gets a warning there (_size_rate), since the rate effect grows with alpha (session 17).
-QS_RATE_EXPONENT_DAMPING = {("affine", 0.2): {"compression": -0.293, "brazilian": -0.630}}
+# The running-mean damping at alpha 0.2 (session 34, damping_transits 0.3; compression over n 2000-20000 on seeds 1-2,
+# splitting on seed 1, bench/tradeoff/quasi_static[_brazilian]_running_damping0.2.md): no gentler than the affine's.
+QS_RATE_EXPONENT_DAMPING = {("affine", 0.2): {"compression": -0.293, "brazilian": -0.630},
+                            ("running", 0.2): {"compression": -0.588, "brazilian": -0.590}}
 QS_RATE_EXPONENT_BASE_DAMPING = 0.4  # the alpha of QS_RATE_EXPONENT_FRAME's studies
 RATE_BASIS_PRESET = "balanced"  # the rate a preset without one (lab) scales
 
@@ -222,8 +228,10 @@ def law_options_on(p):
 
 # the velocity Cundall's damping (eq. 9) acts on (Params.damping_frame): "absolute", NewtonIntegrator's own in an
 # aperiodic scene; "affine", the fluctuation about the best-fit affine velocity field (the plugin's ConcreteAffineDamping,
-# NewtonIntegrator.damping 0), as YADE damps periodic cells (bench/README.md, session 16)
-DAMPING_FRAMES = ("absolute", "affine")
+# NewtonIntegrator.damping 0), as YADE damps periodic cells (bench/README.md, session 16); "running", the fluctuation
+# about each body's own running-mean velocity over damping_transits wave transits of the loaded length (the plugin's
+# ConcreteRunningDamping): it follows steady motion that is not affine too, the split disc's (bench/README.md, session 34)
+DAMPING_FRAMES = ("absolute", "affine", "running")
 # Params.body_order: the order of the spheres' body ids, and so of their objects in memory (scene.py, specimen.sweep_order).
 # sweep: along the specimen's longest axis, which the collider then sweeps to create the contacts, so that consecutive
 # contacts touch bodies next to each other in memory; packing: the packing's own (random) order; auto: sweep from
@@ -306,7 +314,8 @@ class Params:
     fast_start_load: float = 0.5  # where bond strengths scatter (weibull_modulus > 0): the fraction of the grade's lab strength (the anticipated one) whose stress ends a fast start instead
     fast_start_ramp: float = 2.0  # wave transits of the loaded length over which a fast start slows to strain_rate
     damping: float = 0.4  # NewtonIntegrator.damping = alpha of the paper's eq. (9)
-    damping_frame: str = "absolute"  # DAMPING_FRAMES: the velocity the damping acts on (absolute: NewtonIntegrator's; affine: ConcreteAffineDamping's fluctuation)
+    damping_frame: str = "absolute"  # DAMPING_FRAMES: the velocity the damping acts on (absolute: NewtonIntegrator's; affine: ConcreteAffineDamping's fluctuation; running: ConcreteRunningDamping's)
+    damping_transits: float = 0.3  # damping_frame "running": the running mean's time scale in wave transits of the loaded length (loading.transit_time)
     dt_safety: float = 0.8  # dt = dt_safety * stable_fraction(bond_range) * PWaveTimeStep (scene.py)
     platen_young: float = 200e9
     platen_friction: float = 30.0  # degrees
@@ -575,6 +584,10 @@ def _validate(p):
         raise ParamError(f"damping (--damping) must be in [0, 1), got {p.damping}")
     if p.damping_frame not in DAMPING_FRAMES:
         raise ParamError(f"damping_frame ({cli_flag('damping_frame')}) must be one of {', '.join(DAMPING_FRAMES)}, got {p.damping_frame!r}")
+    if not (isinstance(p.damping_transits, (int, float)) and not isinstance(p.damping_transits, bool) and math.isfinite(p.damping_transits)
+            and p.damping_transits > 0):
+        raise ParamError(f"damping_transits ({cli_flag('damping_transits')}) must be a finite number > 0 (the running mean's time scale in "
+                         f"wave transits), got {p.damping_transits!r}")
     if p.size_spread >= 0.5:
         raise ParamError(f"size_spread (--size-spread) must be in [0, 0.5), got {p.size_spread}")
     _positive(p, ["fast_start"])

@@ -14,7 +14,7 @@ a fixed time step dt = dt_safety * stable_fraction(bond_range) * PWaveTimeStep (
 the stable step measured from the real bond stiffnesses is 0.64 PWaveTimeStep up to range 1.5, 0.32 at 2.0, 0.20
 at 2.5, MEASURED.md; GlobalStiffnessTimeStepper was tried and proposed 1.8 PWaveTimeStep on these bonded
 packings, which blew up within 20 steps), NewtonIntegrator(damping=alpha) (with damping_frame "affine": damping 0, and
-ConcreteAffineDamping(damping=alpha) right before it, newton_engines), one PyRunner every
+ConcreteAffineDamping(damping=alpha) right before it; "running": ConcreteRunningDamping; newton_engines), one PyRunner every
 sample_every steps (sampling, stop rule, progress), a VTKRecorder only when asked.
 
 Bonding: the scene builder makes one step with Bo1_Sphere_Aabb.aabbEnlargeFactor = Ig2.interactionDetectionFactor
@@ -40,14 +40,19 @@ def tick():
         _current.sample()
 
 
-def newton_engines(p):
+def newton_engines(p, transit):
     """NewtonIntegrator and the engines that go right before it: Cundall's damping (eq. 9) of the absolute velocity
     (NewtonIntegrator.damping, YADE's own) or, with damping_frame "affine", of its fluctuation about the specimen's
-    best-fit affine velocity field (ConcreteAffineDamping; NewtonIntegrator.damping 0). Returns (newton, [engines])."""
+    best-fit affine velocity field (ConcreteAffineDamping), with "running" about each body's running-mean velocity over
+    p.damping_transits x transit seconds (ConcreteRunningDamping; NewtonIntegrator.damping 0 with either). transit: the
+    specimen's wave transit time (loading.transit_time). Returns (newton, [engines])."""
     from yade import wrapper as w
 
     if p.damping_frame == "affine":
         return w.NewtonIntegrator(damping=0.0, label="newton"), [w.ConcreteAffineDamping(damping=p.damping, label="affineDamping")]
+    if p.damping_frame == "running":
+        return w.NewtonIntegrator(damping=0.0, label="newton"), [
+            w.ConcreteRunningDamping(damping=p.damping, timeScale=p.damping_transits * transit, label="runningDamping")]
     return w.NewtonIntegrator(damping=p.damping, label="newton"), []
 
 
@@ -142,7 +147,8 @@ class LabTest:
                 self.confinement = conf
         self.bo1 = w.Bo1_Sphere_Aabb(aabbEnlargeFactor=rb, label="bo1s")
         self.ig2, self.ip2, self.law = ig2, ip2, law
-        self.newton, damper = newton_engines(p)
+        self.transit = loading.transit_time(self.L0, p.young, p.density, float(pk["porosity"]))
+        self.newton, damper = newton_engines(p, self.transit)
         flush = [w.ConcreteForceFlush(law=law, label="forceFlush")] if p.law == "concrete" else []  # per-thread force sums
         O.engines = [
             w.ForceResetter(),
@@ -190,7 +196,6 @@ class LabTest:
         self.onset_bonds = loading.onset_count(len(self.pairs), p.fast_start_until)
         # where bond strengths scatter, a stress ends it instead (None: damage does)
         self.onset_stress = loading.onset_stress(p.weibull_modulus, p.fast_start_load, loading.anticipated_strength(P.LAB[p.grade], p.test))
-        self.transit = loading.transit_time(self.L0, p.young, p.density, float(pk["porosity"]))
         cap_note = loading.limit_fast_start(p, self.transit)  # ParamError for an asked-for one, before anything runs
         if cap_note and verbose:
             print(f"[yade-concrete] {cap_note}", flush=True)

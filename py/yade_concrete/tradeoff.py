@@ -60,18 +60,24 @@ QS_SLOWEST = {10000: 0.125, 20000: 0.125}
 # session 16): its base point, its rates (up to 4/s: 2/s was within the tolerance at 1,000-2,000 spheres, so the
 # grid would have capped their quasi-static rate; it still caps them at 4/s) and its slowest rate, 0.25/s, and 0.125/s
 # at 10,000 spheres (session 17), where 0.5/s was +1.0 % against 0.25/s, at the edge of qs_unsettled's half tolerance
-QS_RATES_FRAME = {"absolute": QS_RATES, "affine": [0.125, 0.25, 0.5, 1.0, 2.0, 4.0]}
-QS_SLOWEST_FRAME = {"absolute": QS_SLOWEST, "affine": {10000: 0.125}}
+# The running-mean damping (Params.damping_frame "running", ConcreteRunningDamping; session 34) on the affine study's grid
+# and up to 16/s (at 4,000 spheres compression's 4/s was within 0.1 % of 0.25/s: 4/s would cap every size's rate), with
+# damping_transits in every run's fields (its time scale; --damping-transits: a study of its own)
+QS_RATES_FRAME = {"absolute": QS_RATES, "affine": [0.125, 0.25, 0.5, 1.0, 2.0, 4.0], "running": [0.125, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0]}
+QS_SLOWEST_FRAME = {"absolute": QS_SLOWEST, "affine": {10000: 0.125}, "running": {}}
 # a study at another alpha than BASE's starts at QS_SLOWEST_DEFAULT, except where its own runs showed the peak still
 # moving there (qs_unsettled), keyed (frame, alpha, test): splitting at alpha 0.2 with the affine damping, where 0.5/s was
 # +1.3 % against 0.25/s at 20,000 spheres (three seeds, session 19), past half the tolerance (0.125/s since session 33)
 QS_SLOWEST_STUDY = {("affine", 0.2, "brazilian"): {20000: 0.125}}
 
 
-def qs_base(frame="absolute", damping=BASE["damping"]):
+def qs_base(frame="absolute", damping=BASE["damping"], transits=None):
     """The fields every run of the study shares: BASE, with damping_frame where it is not the default and the damping
-    alpha where it is not BASE's (a study of the damping's part in the rate effect, session 17)."""
+    alpha where it is not BASE's (a study of the damping's part in the rate effect, session 17); the running frame's
+    damping_transits (None: Params'), always, so that a run's key says which time scale it ran."""
     f = dict(BASE, damping=damping)
+    if frame == "running":
+        return dict(f, damping_frame=frame, damping_transits=float(P.Params.damping_transits if transits is None else transits))
     return f if frame == "absolute" else dict(f, damping_frame=frame)
 
 
@@ -85,12 +91,12 @@ def qs_rates(n, frame="absolute", damping=BASE["damping"], test="compression"):
     return [r for r in QS_RATES_FRAME[frame] if r >= slowest]
 
 
-def qs_points(seeds=(1, 2), sizes=QS_N, test="compression", frame="absolute", damping=BASE["damping"]):
+def qs_points(seeds=(1, 2), sizes=QS_N, test="compression", frame="absolute", damping=BASE["damping"], transits=None):
     """(test, fields, seed) of the quasi-static-rate study, cheapest first (the largest size at its slowest rate last)."""
-    return sorted(((test, dict(qs_base(frame, damping), n=n, strain_rate=r), s) for n in sizes for r in qs_rates(n, frame, damping, test) for s in seeds), key=cost_estimate)
+    return sorted(((test, dict(qs_base(frame, damping, transits), n=n, strain_rate=r), s) for n in sizes for r in qs_rates(n, frame, damping, test) for s in seeds), key=cost_estimate)
 
 
-def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression", frame="absolute", damping=BASE["damping"]):
+def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression", frame="absolute", damping=BASE["damping"], transits=None):
     """{n: {"seeds", "rates": {rate: {<strength>, "diff_pct", "steps", "wall_s"}}, "rate"}} from the study's runs of
     `test`; its strength is KEYS[test][0] (fc_MPa, ft_MPa). Means are over the seeds run at every rate of that size
     (paired: the same packings), diff_pct against the slowest rate kept (qs_rates(n)[0] once it is run); "rate" is
@@ -100,7 +106,7 @@ def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression", frame
     k_s = KEYS[test][0]
     out = {}
     for n in sizes:
-        rs = [r for r in recs if r["test"] == test and r["fields"] == dict(qs_base(frame, damping), n=n, strain_rate=r["fields"]["strain_rate"])
+        rs = [r for r in recs if r["test"] == test and r["fields"] == dict(qs_base(frame, damping, transits), n=n, strain_rate=r["fields"]["strain_rate"])
               and r["fields"]["strain_rate"] in qs_rates(n, frame, damping, test) and r.get(k_s)]
         rates = sorted({r["fields"]["strain_rate"] for r in rs})
         if QS_SLOWEST_DEFAULT not in rates:
@@ -421,11 +427,13 @@ def fs_grade_choice(rows, tol_pct, fast_start=P.FAST_START, load=None):
     return out
 
 
-def qs_name(test, frame="absolute", damping=BASE["damping"]):
+def qs_name(test, frame="absolute", damping=BASE["damping"], transits=None):
     """The study's file name in bench/tradeoff/ (without .json / .md): quasi_static (compression), quasi_static_<test>,
-    _<frame> for a damping frame other than the default, and _damping<alpha> for a damping other than BASE's."""
+    _<frame> for a damping frame other than the default, _damping<alpha> for a damping other than BASE's, and
+    _transits<T> for the running frame at a damping_transits other than Params'."""
     return ("quasi_static" + ("" if test == "compression" else f"_{test}") + ("" if frame == "absolute" else f"_{frame}")
-            + ("" if damping == BASE["damping"] else f"_damping{damping:g}"))
+            + ("" if damping == BASE["damping"] else f"_damping{damping:g}")
+            + ("" if frame != "running" or transits is None or transits == P.Params.damping_transits else f"_transits{transits:g}"))
 
 
 def qs_rate_exponent(qs, key="rate"):

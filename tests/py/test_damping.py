@@ -121,7 +121,7 @@ def test_a_bad_alpha_is_named(capfd):
 
 
 def test_params_name_a_bad_frame():
-    with pytest.raises(P.ParamError, match=r"damping_frame \(--damping-frame\) must be one of absolute, affine, got 'lab'"):
+    with pytest.raises(P.ParamError, match=r"damping_frame \(--damping-frame\) must be one of absolute, affine, running, got 'lab'"):
         P.resolve(test="compression", damping_frame="lab")
 
 

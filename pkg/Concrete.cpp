@@ -513,6 +513,26 @@ namespace {
 			}
 		}
 	}
+
+	// eq. (9) on one body's velocity and spin fluctuation (vf, wf): adds the damping's change of its force and torque
+	// to the synced container, one body per call (race-free across bodies); returns the step's dissipated energy
+	// (0 without trackEnergy)
+	inline Real dampFluctuation(Scene* scene, const shared_ptr<Body>& b, const Vector3r& vf, const Vector3r& wf, Real damping)
+	{
+		const State&     st = *b->state;
+		const Body::id_t id = b->getId();
+		const Real       dt = scene->dt;
+		Vector3r         f = scene->forces.getForce(id), m = scene->forces.getTorque(id);
+		if (b->isClump()) b->shape->cast<Clump>().addForceTorqueFromMembers(&st, scene, f, m);
+		Vector3r df, dm;
+		for (int k = 0; k < 3; k++) {
+			df[k] = yade_concrete::dampingIncrement(f[k], vf[k], damping, Real(0.5) * dt / st.mass);
+			dm[k] = yade_concrete::dampingIncrement(m[k], wf[k], damping, b->isAspherical() || st.inertia[k] <= 0 ? Real(0) : Real(0.5) * dt / st.inertia[k]);
+		}
+		scene->forces.addForceUnsynced(id, df);
+		scene->forces.addTorqueUnsynced(id, dm);
+		return scene->trackEnergy ? (vf.cwiseAbs().dot(f.cwiseAbs()) + wf.cwiseAbs().dot(m.cwiseAbs())) * damping * dt : Real(0);
+	}
 }
 
 void ConcreteAffineDamping::action()
@@ -571,27 +591,15 @@ void ConcreteAffineDamping::action()
 	velGrad = G;
 	meanVel = v0;
 	const Vector3r spin(0.5 * (G(2, 1) - G(1, 2)), 0.5 * (G(0, 2) - G(2, 0)), 0.5 * (G(1, 0) - G(0, 1))); // the field's rotation
-	const Real     dt   = scene->dt;
 	const bool     energy = scene->trackEnergy;
-	const Vector3r c    = ref + xc;
+	const Vector3r c      = ref + xc;
 #pragma omp parallel for schedule(static)
 	for (long i = 0; i < n; i++) {
 		const shared_ptr<Body>& b = bodies[i];
 		if (!affineDamped(b)) continue;
-		const State&     st = *b->state;
-		const Body::id_t id = b->getId();
-		Vector3r         f = scene->forces.getForce(id), m = scene->forces.getTorque(id);
-		if (b->isClump()) b->shape->cast<Clump>().addForceTorqueFromMembers(&st, scene, f, m);
-		const Vector3r vf = st.vel - v0 - G * (st.pos - c), wf = st.angVel - spin;
-		Vector3r       df, dm;
-		for (int k = 0; k < 3; k++) {
-			df[k] = yade_concrete::dampingIncrement(f[k], vf[k], damping, Real(0.5) * dt / st.mass);
-			dm[k] = yade_concrete::dampingIncrement(m[k], wf[k], damping, b->isAspherical() || st.inertia[k] <= 0 ? Real(0) : Real(0.5) * dt / st.inertia[k]);
-		}
-		// synced container, one body per iteration: adds to this body's total directly (race-free)
-		scene->forces.addForceUnsynced(id, df);
-		scene->forces.addTorqueUnsynced(id, dm);
-		if (energy) sums[threadNum()].dissipated += (vf.cwiseAbs().dot(f.cwiseAbs()) + wf.cwiseAbs().dot(m.cwiseAbs())) * damping * dt;
+		const State&   st = *b->state;
+		const Real     e  = dampFluctuation(scene, b, st.vel - v0 - G * (st.pos - c), st.angVel - spin, damping);
+		if (energy) sums[threadNum()].dissipated += e;
 	}
 	if (energy) {
 		Real e = 0;
@@ -634,21 +642,11 @@ void ConcreteRunningDamping::action()
 			meanAngVel[i] = st.angVel;
 			seen[i]       = 1;
 		}
-		const Body::id_t id = b->getId();
-		Vector3r         f = scene->forces.getForce(id), m = scene->forces.getTorque(id);
-		if (b->isClump()) b->shape->cast<Clump>().addForceTorqueFromMembers(&st, scene, f, m);
 		const Vector3r vf = st.vel - meanVel[i], wf = st.angVel - meanAngVel[i];
-		Vector3r       df, dm;
-		for (int k = 0; k < 3; k++) {
-			df[k] = yade_concrete::dampingIncrement(f[k], vf[k], damping, Real(0.5) * dt / st.mass);
-			dm[k] = yade_concrete::dampingIncrement(m[k], wf[k], damping, b->isAspherical() || st.inertia[k] <= 0 ? Real(0) : Real(0.5) * dt / st.inertia[k]);
-		}
-		// synced container, one body per iteration: adds to this body's total directly (race-free)
-		scene->forces.addForceUnsynced(id, df);
-		scene->forces.addTorqueUnsynced(id, dm);
+		const Real     e  = dampFluctuation(scene, b, vf, wf, damping);
 		meanVel[i] += w * vf;
 		meanAngVel[i] += w * wf;
-		if (energy) dissipated[threadNum()].value += (vf.cwiseAbs().dot(f.cwiseAbs()) + wf.cwiseAbs().dot(m.cwiseAbs())) * damping * dt;
+		if (energy) dissipated[threadNum()].value += e;
 	}
 	if (energy) {
 		Real e = 0;

@@ -3,7 +3,7 @@ strain rate and damping around a base point; errors against the most accurate po
 (markdown + JSON) and a Pareto plot (error against wall time).
 
     /usr/bin/python3 scripts/tradeoff.py [--tests compression,brazilian] [--seeds 1,2,3] [--out bench/tradeoff]
-    /usr/bin/python3 scripts/tradeoff.py --quasi-static [--tests compression] [--seeds 1,2] [--n 1000,2000,4000,10000,20000] [--damping-frame affine|running] [--damping 0.2] [--damping-transits 10]
+    /usr/bin/python3 scripts/tradeoff.py --quasi-static [--tests compression] [--seeds 1,2] [--n 1000,2000,4000,10000,20000] [--damping-frame affine|running] [--damping 0.2] [--damping-transits 0.3]
 
     /usr/bin/python3 scripts/tradeoff.py --fast-start [--tests compression,brazilian] [--seeds 1,2,3] [--points fast,balanced,accurate,n4000,n10000,n20000]
 
@@ -39,7 +39,7 @@ every size, tradeoff.QS_SLOWEST_FRAME; up to 4/s, QS_RATES_FRAME), written to qu
 --damping A: the same study with the damping alpha A (tradeoff.BASE's: 0.4), written to
 quasi_static[_<test>][_<frame>]_dampingA.json and .md (session 17: how much of the rate effect is the damping's).
 --damping-frame running: with the damping of each body's fluctuation about its running-mean velocity
-(ConcreteRunningDamping, session 34; the affine study's rates), written to quasi_static[_<test>]_running[_dampingA].json;
+(ConcreteRunningDamping, session 34; the affine study's rates and 8, 16/s), written to quasi_static[_<test>]_running[_dampingA].json;
 --damping-transits T its time scale in wave transits (Params.damping_transits otherwise), adding _transitsT.
 
 Every run is kept as one JSON in the results folder: a stopped sweep resumes where it was.

@@ -230,7 +230,8 @@ def law_options_on(p):
 # aperiodic scene; "affine", the fluctuation about the best-fit affine velocity field (the plugin's ConcreteAffineDamping,
 # NewtonIntegrator.damping 0), as YADE damps periodic cells (bench/README.md, session 16); "running", the fluctuation
 # about each body's own running-mean velocity over damping_transits wave transits of the loaded length (the plugin's
-# ConcreteRunningDamping): it follows steady motion that is not affine too, the split disc's (bench/README.md, session 34)
+# ConcreteRunningDamping): it follows steady motion that is not affine too, the split disc's; measured no gentler rate
+# rule than the affine's in either test (bench/README.md, session 34)
 DAMPING_FRAMES = ("absolute", "affine", "running")
 # Params.body_order: the order of the spheres' body ids, and so of their objects in memory (scene.py, specimen.sweep_order).
 # sweep: along the specimen's longest axis, which the collider then sweeps to create the contacts, so that consecutive
@@ -315,7 +316,7 @@ class Params:
     fast_start_ramp: float = 2.0  # wave transits of the loaded length over which a fast start slows to strain_rate
     damping: float = 0.4  # NewtonIntegrator.damping = alpha of the paper's eq. (9)
     damping_frame: str = "absolute"  # DAMPING_FRAMES: the velocity the damping acts on (absolute: NewtonIntegrator's; affine: ConcreteAffineDamping's fluctuation; running: ConcreteRunningDamping's)
-    damping_transits: float = 0.3  # damping_frame "running": the running mean's time scale in wave transits of the loaded length (loading.transit_time)
+    damping_transits: float = 0.3  # damping_frame "running": the running mean's time scale in wave transits of the loaded length (loading.transit_time); 0.3: the smallest rate effect at 4,000 spheres without the slow rates scattering (bench/README.md, session 34)
     dt_safety: float = 0.8  # dt = dt_safety * stable_fraction(bond_range) * PWaveTimeStep (scene.py)
     platen_young: float = 200e9
     platen_friction: float = 30.0  # degrees

@@ -61,7 +61,7 @@ QS_SLOWEST = {10000: 0.125, 20000: 0.125}
 # grid would have capped their quasi-static rate; it still caps them at 4/s) and its slowest rate, 0.25/s, and 0.125/s
 # at 10,000 spheres (session 17), where 0.5/s was +1.0 % against 0.25/s, at the edge of qs_unsettled's half tolerance
 # The running-mean damping (Params.damping_frame "running", ConcreteRunningDamping; session 34) on the affine study's grid
-# and up to 16/s (at 4,000 spheres compression's 4/s was within 0.1 % of 0.25/s: 4/s would cap every size's rate), with
+# and up to 16/s (at 4,000 spheres compression's 4/s was within 0.1 % of 0.25/s on seed 1: 4/s would cap every size's rate), with
 # damping_transits in every run's fields (its time scale; --damping-transits: a study of its own)
 QS_RATES_FRAME = {"absolute": QS_RATES, "affine": [0.125, 0.25, 0.5, 1.0, 2.0, 4.0], "running": [0.125, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0]}
 QS_SLOWEST_FRAME = {"absolute": QS_SLOWEST, "affine": {10000: 0.125}, "running": {}}

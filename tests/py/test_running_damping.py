@@ -13,6 +13,7 @@ from yade import O, Vector3, utils
 from yade.wrapper import ConcreteRunningDamping, ForceResetter, FrictMat, NewtonIntegrator
 
 from yade_concrete import params as P
+from test_damping import stopped_with  # runs 3 steps: the engine must stop the run at its first one with the message
 
 RADIUS, RHO = 0.01, 2340.0
 ALPHA, F, DT, TAU = 0.4, 2.0, 1e-6, 1e-4
@@ -89,16 +90,6 @@ def test_dissipated_energy_by_hand():
     O.bodies[b].state.vel = (0, 0, vbar + c)
     O.step()
     assert O.energy["nonviscDamp"] == pytest.approx(F * c * ALPHA * DT, rel=1e-9)
-
-
-def stopped_with(capfd, message):
-    raised = ""
-    try:
-        O.run(3, True)
-    except RuntimeError as e:
-        raised = str(e)
-    assert O.iter == 0  # nothing moved
-    assert message in raised or message in capfd.readouterr().err
 
 
 def test_both_dampings_at_once_stop_the_run_with_a_message(capfd):

@@ -104,12 +104,13 @@ def test_platens_fast_then_at_the_rate(runs):
 
 def test_fast_start_keeps_the_peak_and_saves_steps(runs):
     """Same specimen and rate: a 4x fast start until the first bond breaks ends well before the peak, so fc' and E
-    stay within the run-to-run scatter of a 400-sphere specimen: this pair gave fc' +1.4 % (-j1) and -2.2 % (a CI run,
-    whose thread count reorders the force sums), E -0.6 %, 41 % fewer steps. The accuracy itself is measured paired
-    over seeds at 2,000-20,000 spheres (bench/README.md, session 14); this test catches a broken fast start (E -44 %
-    when the platens outrun the specimen)."""
+    stay within the run-to-run scatter of a 400-sphere specimen: this pair gave fc' +1.4 % (-j1), -2.2 % and +5.2 % (CI
+    runs on two threads, which sum the forces in another order each run, session 34), E -0.6 %, 41 % fewer steps. The
+    accuracy itself is measured paired over seeds at 2,000-20,000 spheres (bench/README.md, session 14); this test
+    catches a broken fast start (E -44 % when the platens outrun the specimen), so fc' is held to 10 %, about twice
+    the scatter seen, and E, which does not scatter so, to 3 %."""
     f, c = runs["fast"]["res"], runs["constant"]["res"]
-    assert f["fc_MPa"] == pytest.approx(c["fc_MPa"], rel=0.05)
+    assert f["fc_MPa"] == pytest.approx(c["fc_MPa"], rel=0.10)
     assert f["E_GPa"] == pytest.approx(c["E_GPa"], rel=0.03)
     assert f["steps"] < 0.9 * c["steps"]
     assert "fast_start" not in c and np.all(runs["constant"]["series"]["strain_rate"] == 1.0)

@@ -491,8 +491,8 @@ void ConcreteForceFlush::action()
 }
 
 namespace {
-	// the bodies ConcreteAffineDamping fits and damps: those NewtonIntegrator moves and damps, a clump as one body
-	inline bool affineDamped(const shared_ptr<Body>& b) { return b && b->isDynamic() && !b->isClumpMember() && b->state->isDamped && b->state->mass > 0; }
+	// the bodies the damping engines damp (and ConcreteAffineDamping fits): those NewtonIntegrator moves and damps, a clump as one body
+	inline bool dampedBody(const shared_ptr<Body>& b) { return b && b->isDynamic() && !b->isClumpMember() && b->state->isDamped && b->state->mass > 0; }
 
 	// a damping engine's alpha in [0, 1), and NewtonIntegrator's own damping off (the bodies would be damped twice)
 	void checkDampingEngine(Scene* scene, const char* name, Real damping)
@@ -548,14 +548,14 @@ void ConcreteAffineDamping::action()
 	// the fit's sums about a reference point (the first damped body), so that nothing cancels far from the origin
 	Vector3r ref = Vector3r::Zero();
 	for (long i = 0; i < n; i++)
-		if (affineDamped(bodies[i])) {
+		if (dampedBody(bodies[i])) {
 			ref = bodies[i]->state->pos;
 			break;
 		}
 #pragma omp parallel for schedule(static)
 	for (long i = 0; i < n; i++) {
 		const shared_ptr<Body>& b = bodies[i];
-		if (!affineDamped(b)) continue;
+		if (!dampedBody(b)) continue;
 		const State& st = *b->state;
 		FitSums&     s  = sums[threadNum()];
 		const Real   m  = st.mass;
@@ -596,7 +596,7 @@ void ConcreteAffineDamping::action()
 #pragma omp parallel for schedule(static)
 	for (long i = 0; i < n; i++) {
 		const shared_ptr<Body>& b = bodies[i];
-		if (!affineDamped(b)) continue;
+		if (!dampedBody(b)) continue;
 		const State&   st = *b->state;
 		const Real     e  = dampFluctuation(scene, b, st.vel - v0 - G * (st.pos - c), st.angVel - spin, damping);
 		if (energy) sums[threadNum()].dissipated += e;
@@ -635,7 +635,7 @@ void ConcreteRunningDamping::action()
 #pragma omp parallel for schedule(static)
 	for (long i = 0; i < n; i++) {
 		const shared_ptr<Body>& b = bodies[i];
-		if (!affineDamped(b)) continue;
+		if (!dampedBody(b)) continue;
 		const State& st = *b->state;
 		if (!seen[i]) { // a body's means start from its velocity
 			meanVel[i]    = st.vel;

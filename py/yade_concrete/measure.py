@@ -154,3 +154,28 @@ def damping_bias(pos, vel, force, mass, axis=2):
     return {"field_rms": float(np.sqrt((field**2).sum(1).mean())), "fluct_rms": float(np.sqrt((fluct**2).sum(1).mean())),
             "field_sign_share": float(np.mean(np.sign(vel[:, axis]) == np.sign(field[:, axis]))),
             "damping_sign_differs": float(np.mean(np.sign(f * vel) != np.sign(f * fluct))), "G": G.tolist()}
+
+
+def crack_timing(series, events, centre, D, transit, zone=0.25, k=10):
+    """How a splitting test's peak arrives, from its series (dict of lists: time, stress, force_1, force_2) and its
+    break events (dict of lists: time, x, y; the disc's axis along z, the load along y): the k-th break within
+    zone x D of the disc's centre (x, y) in the x-y plane starts the central crack; its time, the nominal stress then
+    as a share of the peak, and the time from it to the peak in wave transits (`transit` seconds); the breaks up to the
+    peak and their share in that zone."""
+    s = {key: np.asarray(series[key], float) for key in ("time", "stress", "force_1", "force_2")}
+    i, ft = peak(s["stress"], s["force_1"], s["force_2"])
+    if i is None:
+        raise ValueError("crack_timing: the series has no peak (no sample whose two platen forces agree)")
+    t_peak = float(s["time"][i])
+    t, x, y = (np.asarray(events[key], float) for key in ("time", "x", "y"))
+    dx, dy = x - centre[0], y - centre[1]
+    central = np.sort(t[np.hypot(dx, dy) < zone * D])
+    out = dict(t_peak=t_peak, ft_MPa=ft / 1e6, transit_s=transit, breaks_at_peak=int(np.sum(t <= t_peak)))
+    out["central_share_at_peak"] = float(np.sum(central <= t_peak) / max(out["breaks_at_peak"], 1))
+    if len(central) >= k and central[k - 1] <= t_peak:
+        tc = float(central[k - 1])
+        sc = float(np.interp(tc, s["time"], s["stress"]))
+        out.update(t_centre=tc, stress_at_centre_MPa=sc / 1e6, stress_at_centre_share=sc / ft, centre_to_peak_transits=(t_peak - tc) / transit)
+    else:
+        out.update(t_centre=None, stress_at_centre_MPa=None, stress_at_centre_share=None, centre_to_peak_transits=None)
+    return out

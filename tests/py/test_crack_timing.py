@@ -1,0 +1,81 @@
+"""measure.crack_timing (scripts/crack_timing.py): how a splitting peak arrives, on a series and break events made by hand."""
+import math
+
+import pytest
+
+from yade_concrete import measure
+
+D, TRANSIT = 0.1, 2e-5  # disc diameter [m], wave transit [s]
+CENTRE = (0.3, -0.2)  # the disc's centre (x, y): not at the origin, so that the measure must use it
+
+
+def series():
+    """Stress rising linearly 0.1 MPa per microsecond for 80 us (peak 8 MPa at t = 80 us), then falling; forces agree."""
+    ts = [i * 1e-6 for i in range(0, 101, 5)]
+    stress = [1e5 * t * 1e6 if t <= 80e-6 + 1e-12 else 8e6 - 2e5 * (t * 1e6 - 80) for t in ts]
+    return dict(time=ts, stress=stress, force_1=stress, force_2=stress)
+
+
+def events():
+    """12 central breaks (0.01 m from the centre, inside D/4 = 0.025 m) at 12, 14, ..., 34 us; 5 breaks far from the
+    centre (0.04 m away, off the loading plane) at 2-6 us; and 4 on the loading plane (x = centre), at y - centre y
+    -0.045, -0.015 (the central ones' slab too), +0.035, +0.049 before the peak, and 1 after it."""
+    t, x, y = [], [], []
+    for k in range(12):
+        t.append((12 + 2 * k) * 1e-6), x.append(CENTRE[0] + 0.01 * math.cos(k)), y.append(CENTRE[1] + 0.01 * math.sin(k))
+    for k in range(5):
+        t.append((2 + k) * 1e-6), x.append(CENTRE[0] + 0.04), y.append(CENTRE[1])
+    for dy, tk in ((-0.045, 40e-6), (-0.015, 50e-6), (0.035, 60e-6), (0.049, 70e-6), (0.0, 90e-6)):
+        t.append(tk), x.append(CENTRE[0]), y.append(CENTRE[1] + dy)
+    return dict(time=t, x=x, y=y)
+
+
+def test_central_crack_start_and_its_transits_to_the_peak_by_hand():
+    r = measure.crack_timing(series(), events(), CENTRE, D, TRANSIT)
+    assert math.isclose(r["t_peak"], 80e-6) and math.isclose(r["ft_MPa"], 8.0)
+    # central: the 12 ring breaks, plus the plane's dy -0.015 (50 us) and dy 0 (90 us, after the peak): the 10th by time is 30 us
+    assert math.isclose(r["t_centre"], 30e-6)
+    assert math.isclose(r["stress_at_centre_MPa"], 3.0) and math.isclose(r["stress_at_centre_share"], 3.0 / 8.0)
+    assert math.isclose(r["centre_to_peak_transits"], 50e-6 / TRANSIT)  # 2.5
+    assert r["breaks_at_peak"] == 12 + 5 + 4
+    assert math.isclose(r["central_share_at_peak"], 13 / 21)
+
+
+def test_no_central_crack_before_the_peak_gives_none():
+    ev = events()
+    late = dict(time=[t + 60e-6 if t >= 12e-6 else t for t in ev["time"]], x=ev["x"], y=ev["y"])  # central breaks at 72-94 us
+    r = measure.crack_timing(series(), late, CENTRE, D, TRANSIT)
+    assert r["t_centre"] is None and r["centre_to_peak_transits"] is None
+
+
+def test_a_series_without_a_peak_is_named():
+    s = series()
+    s["force_2"] = [2 * f + 1 for f in s["force_1"]]  # the platens never agree
+    with pytest.raises(ValueError, match="no peak"):
+        measure.crack_timing(s, events(), CENTRE, D, TRANSIT)
+
+
+def _script():
+    import importlib.util
+    import os
+
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "scripts", "crack_timing.py")
+    spec = importlib.util.spec_from_file_location("crack_timing", path)
+    m = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(m)
+    return m
+
+
+def test_rate_effect_in_transit_units_by_hand():
+    """Two sizes, two rates each: the effect against each size's slowest, x = rate transit / (the slowest's peak strain),
+    k = effect / (x - the slowest's x)."""
+    m = _script()
+    rec = lambda n, rate, ft, eps, T: dict(damping_frame="affine", damping=0.2, n_particles=n, seed=1, strain_rate=rate, ft_MPa=ft,
+                                         eps_peak=eps, transit_s=T)
+    a, b = rec(1000, 0.5, 4.0, 1e-3, 2e-5), rec(1000, 4.0, 4.4, 1.2e-3, 2e-5)
+    c, d = rec(8000, 0.5, 4.0, 1e-3, 4e-5), rec(8000, 4.0, 4.8, 1.1e-3, 4e-5)
+    e = m.rate_effect([a, b, c, d])
+    assert e[id(a)]["k"] is None and math.isclose(e[id(a)]["x"], 0.5 * 2e-5 / 1e-3)
+    # k: the effect over x less the slowest's x (0.01 and 0.02)
+    assert math.isclose(e[id(b)]["effect_pct"], 10.0) and math.isclose(e[id(b)]["x"], 0.08) and math.isclose(e[id(b)]["k"], 0.10 / 0.07)
+    assert math.isclose(e[id(d)]["effect_pct"], 20.0) and math.isclose(e[id(d)]["x"], 0.16) and math.isclose(e[id(d)]["k"], 0.20 / 0.14)

@@ -521,6 +521,12 @@ class LabTest:
         s["E_voigt_GPa"] = measure.voigt_modulus(self.bond_kn, self.bond_l2, self.volume, p.poisson) / 1e9
         s["E_voigt_gauge_GPa"] = self.voigt_gauge() / 1e9
         s = measure.summarize(self.series, p, s)
+        transit = getattr(self, "transit", None)  # a checkpoint of an older run may not have it
+        if transit is not None:
+            # the platen strain per bar-wave transit of the loaded length, as a share of the peak strain: the rate effect's
+            # measure (scripts/crack_timing.py: in splitting at 4,000-50,000 spheres ft rose by 1.1-1.3 x its change, session 35)
+            s["transit_s"] = transit
+            s["loading_per_transit"] = p.strain_rate * transit / s["eps_peak"] if s["eps_peak"] > 0 else None
         if p.fast_start > 1 and s.get("i_peak") is not None and loading.peak_while_fast(self.onset_step, int(self.series["step"][s["i_peak"]])):
             what = (f"damage began too late ({P.cli_flag('fast_start_until')})" if self.onset_stress is None else
                     f"the stress never reached {self.onset_stress / 1e6:.3g} MPa ({P.cli_flag('fast_start_load')})")

@@ -236,3 +236,13 @@ def test_stock_laws_build_and_load(law):
     s = t.series
     assert s["broken_total"][-1] < 0.01 * len(t.pairs), "bonds survive the first steps (no prestress)"
     assert s["stress"][-1] > s["stress"][0] > -1e3
+
+
+def test_summary_gives_the_wave_transit_and_the_loading_per_transit(compression_run):
+    """transit_s = L0 / sqrt(E / (rho (1 - porosity))) of the loaded length, by hand; loading_per_transit = rate x
+    transit / eps_peak (the platen strain per transit as a share of the peak strain)."""
+    res, t = compression_run["res"], compression_run["t"]
+    T = compression_run["L0"] / math.sqrt(compression_run["young"] / (t.p.density * (1.0 - float(compression_run["pk"]["porosity"]))))
+    assert math.isclose(res["transit_s"], T, rel_tol=1e-12)
+    assert math.isclose(res["loading_per_transit"], t.p.strain_rate * T / res["eps_peak"], rel_tol=1e-12)
+    assert 1e-4 < res["loading_per_transit"] < 0.1  # the preset's rate: far below one peak strain per transit

@@ -70,7 +70,7 @@ def analyse(folder):
         p = json.load(f)["params"]
     dmg = read_csv(os.path.join(folder, "damage.csv"))  # the disc's centre: the mean of the spheres' x and y
     centre = (float(np.mean(dmg["x"])), float(np.mean(dmg["y"])))
-    transit = loading.transit_time(s["L0_mm"] / 1e3, p["young"], p["density"], s["porosity"])
+    transit = s.get("transit_s") or loading.transit_time(s["L0_mm"] / 1e3, p["young"], p["density"], s["porosity"])  # older runs: by its formula
     t = measure.crack_timing(read_csv(os.path.join(folder, "series.csv")), read_csv(os.path.join(folder, "events.csv")),
                              centre, s["D_mm"] / 1e3, transit)
     t.update({k: s[k] for k in ("n_particles", "strain_rate", "steps", "eps_peak", "seed", "bonds_initial")},
@@ -175,7 +175,7 @@ def main():
             with open(os.path.join(a.out, f)) as fh:
                 recs.append(json.load(fh))
     write_atomic(os.path.join(a.out, "README.md"), "# How the splitting peak arrives (scripts/crack_timing.py)\n\n"
-                 "Each row is a point of `/usr/bin/python3 scripts/crack_timing.py --n N --rates R --seeds S [--aspect A] "
+                 "Each row is a point of `/usr/bin/python3 scripts/crack_timing.py --n N --rates R --seeds S [--aspect 2] "
                  "[--damping-frame F --damping A]` (the defaults: affine, 0.2): C25 splitting, the provisional set, dt_safety 0.8, a constant rate, "
                  "a sample every 20 steps. The rate effect is against the slowest rate of the same size and seed; x is the "
                  "platen strain per wave transit over the slowest rate's peak strain, k the effect over x less the slowest's x "

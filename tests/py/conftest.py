@@ -12,6 +12,16 @@ from yade_concrete import boot  # noqa: E402
 boot.boot()
 
 
+def load_script(name):
+    """A script of scripts/ (name without .py) as a module, for tests of its functions (`from conftest import load_script`)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, os.path.join(REPO, "scripts", name + ".py"))
+    m = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(m)
+    return m
+
+
 @pytest.fixture(autouse=True)
 def fresh_scene():
     from yade import O

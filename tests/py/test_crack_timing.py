@@ -3,6 +3,7 @@ import math
 
 import pytest
 
+from conftest import load_script
 from yade_concrete import measure
 
 D, TRANSIT = 0.1, 2e-5  # disc diameter [m], wave transit [s]
@@ -55,21 +56,10 @@ def test_a_series_without_a_peak_is_named():
         measure.crack_timing(s, events(), CENTRE, D, TRANSIT)
 
 
-def _script():
-    import importlib.util
-    import os
-
-    path = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "scripts", "crack_timing.py")
-    spec = importlib.util.spec_from_file_location("crack_timing", path)
-    m = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(m)
-    return m
-
-
 def test_rate_effect_in_transit_units_by_hand():
     """Two sizes, two rates each: the effect against each size's slowest, x = rate transit / (the slowest's peak strain),
     k = effect / (x - the slowest's x)."""
-    m = _script()
+    m = load_script("crack_timing")
     rec = lambda n, rate, ft, eps, T: dict(damping_frame="affine", damping=0.2, n_particles=n, seed=1, strain_rate=rate, ft_MPa=ft,
                                          eps_peak=eps, transit_s=T)
     a, b = rec(1000, 0.5, 4.0, 1e-3, 2e-5), rec(1000, 4.0, 4.4, 1.2e-3, 2e-5)

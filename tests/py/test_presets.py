@@ -1,6 +1,7 @@
 """Presets (issue 7): fast / balanced / accurate, balanced the default; what they set and what still wins."""
 import pytest
 
+from conftest import load_script
 from yade_concrete import params as P
 
 
@@ -47,14 +48,7 @@ def test_unknown_preset_is_named():
 
 
 def _bench_scaling():
-    import importlib.util
-    import os
-
-    path = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "scripts", "bench_scaling.py")
-    spec = importlib.util.spec_from_file_location("bench_scaling", path)
-    m = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(m)
-    return m
+    return load_script("bench_scaling")
 
 
 def test_scaling_bench_rate_keeps_the_loading_a_fixed_multiple_of_the_transit_time():
@@ -356,14 +350,11 @@ def test_scaling_bench_keeps_its_runs_after_every_run(tmp_path):
 def test_default_bench_compares_the_default_command_against_other_options():
     # bench_default's row: the medians of each command's wall times (3, 5, 4 s -> 4 s; 2, 2, 3 s -> 2 s) and their ratio
     # against / default = 0.5; an empty --against is refused before any run
-    import importlib.util
     import os
     import subprocess
 
     path = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "bench_default.py")
-    spec = importlib.util.spec_from_file_location("bench_default", path)
-    m = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(m)
+    m = load_script("bench_default")
     runs = [dict(test="compression", threads=1, against=ag, steps=s, wall_s=w, strength=29.0, fast_start=1.0)
             for ag, s, ws in ((False, 6000, (3.0, 5.0, 4.0)), (True, 2600, (2.0, 2.0, 3.0))) for w in ws]
     (row,) = m.summarize(runs)

@@ -13,7 +13,8 @@ central crack starts (the 10th break within D/4 of the disc's centre) at what st
 the peak comes, how many bonds are broken then; and the rate effect against the slowest rate of the same size and
 seed in transit units (rate_effect). `--aspect 2` runs a whole cylinder's shape (L = 2 D) instead of the slice.
 Each point's figures go to <out>/<point>.json, the table to <out>/README.md, with the quasi-static study `--study`
-in the same units (bench/README.md, session 35).
+in the same units and, for a size run at four rates or more, its quasi-static rate by the study's rule against the
+rate the scenes' rule gives it (fit_table; bench/README.md, session 35).
 """
 
 import argparse
@@ -28,7 +29,8 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, "py"))
 sys.path.insert(0, os.path.join(REPO, "scripts"))
-from yade_concrete import loading, measure  # noqa: E402
+from yade_concrete import loading, measure, tradeoff  # noqa: E402
+from yade_concrete import params as P  # noqa: E402
 from yade_concrete.output import write_atomic, write_json  # noqa: E402
 from yade_concrete.params import DAMPING_FRAMES  # noqa: E402
 from bench_scaling import parse_sizes, size_args  # noqa: E402  (`lab` in --n: the lab specimen's slice, by its diameter)
@@ -118,6 +120,27 @@ def table(recs):
 STUDY = os.path.join(REPO, "bench", "tradeoff", "quasi_static_brazilian_affine_damping0.2.json")
 
 
+def fit_table(recs, study):
+    """The quasi-static rate of each size and seed run at four rates or more, by the study's own rule (tradeoff.qs_rate_fit,
+    qs_fit_rate: where the fit f0 + a r^p is 2 % above its value at the slowest rate), its x, and the rate the scenes'
+    rule gives that size (params.size_scaled_rate from the study's largest size, n^exponent)."""
+    top = max(study, key=int)
+    groups = {}
+    for r in recs:
+        groups.setdefault((r["n_particles"], r["H_mm"], r["seed"]), []).append(r)
+    lines = ["| n | L mm | seed | rates /s | the fit's quasi-static rate /s, its x | the scenes' rule /s |", "|---|---|---|---|---|---|"]
+    for (n, H, seed), g in sorted(groups.items()):
+        if len(g) < 4:
+            continue
+        row = {r["strain_rate"]: {"ft_MPa": r["ft_MPa"]} for r in g}
+        fr = tradeoff.qs_fit_rate(row, tradeoff.qs_rate_fit(row, "ft_MPa"))
+        b = min(g, key=lambda r: r["strain_rate"])
+        rule = P.size_scaled_rate(study[top]["fit_rate"], int(top), n, "brazilian", g[0]["damping_frame"], g[0]["damping"])
+        lines.append(f"| {n} | {H:.0f} | {seed} | {', '.join(f'{r:g}' for r in sorted(row))} | "
+                     + ("-" if fr is None else f"{fr:.3f}, {fr * b['transit_s'] / b['eps_peak']:.4f}") + f" | {rule:g} |")
+    return "\n".join(lines)
+
+
 def study_table(study, recs):
     """The rate effect of a quasi-static study (scripts/tradeoff.py --quasi-static: each size's seed-mean ft at each rate,
     "diff_pct" against its slowest) in the same units: x from the transit and the slowest rate's peak strain of this
@@ -188,7 +211,9 @@ def main():
         with open(os.path.join(a.out, "README.md"), "a") as f:
             f.write(f"\nThe quasi-static study `{os.path.relpath(a.study, REPO)}` (the seeds' mean ft) in the same units: x = (rate - the "
                     "slowest) x transit / peak strain, the transit and the peak strain at the slowest rate of this page's seed-1 point; "
-                    "k = effect / x; the fit's quasi-static rate (tradeoff.qs_fit_rate) in x: rate x transit / peak strain.\n\n" + study_table(study, recs) + "\n")
+                    "k = effect / x; the fit's quasi-static rate (tradeoff.qs_fit_rate) in x: rate x transit / peak strain.\n\n" + study_table(study, recs) + "\n"
+                    "\nThis page's sizes run at four rates or more, by the same rule (one seed), against the rate the scenes' rule "
+                    f"gives them (params.size_scaled_rate from the study's n {max(study, key=int)}):\n\n" + fit_table(recs, study) + "\n")
     print(table(recs))
 
 

@@ -69,3 +69,19 @@ def test_rate_effect_in_transit_units_by_hand():
     # k: the effect over x less the slowest's x (0.01 and 0.02)
     assert math.isclose(e[id(b)]["effect_pct"], 10.0) and math.isclose(e[id(b)]["x"], 0.08) and math.isclose(e[id(b)]["k"], 0.10 / 0.07)
     assert math.isclose(e[id(d)]["effect_pct"], 20.0) and math.isclose(e[id(d)]["x"], 0.16) and math.isclose(e[id(d)]["k"], 0.20 / 0.14)
+
+
+def test_fit_table_reads_the_quasi_static_rate_of_a_size_by_hand():
+    """ft = 4 + 0.1 rate (MPa) at four rates: the fit is that line, 2 % above its value at 0.25/s (4.025) at
+    (4.025 x 1.02 - 4) / 0.1 = 1.055/s; the scenes' rule from a study's 0.625/s at n 20000 to n 50000:
+    0.625 x 2.5^-0.630 = 0.351/s (3 digits); a size with three rates has no row."""
+    m = load_script("crack_timing")
+    rec = lambda n, rate: dict(damping_frame="affine", damping=0.2, n_particles=n, H_mm=96.0, seed=1, strain_rate=rate,
+                               ft_MPa=4.0 + 0.1 * rate, eps_peak=1e-3, transit_s=4e-5)
+    recs = [rec(50000, r) for r in (0.25, 0.5, 1.0, 2.0)] + [rec(8000, r) for r in (0.25, 1.0, 4.0)]
+    t = m.fit_table(recs, {"20000": {"fit_rate": 0.625}})
+    rows = [line for line in t.splitlines()[2:]]
+    assert len(rows) == 1 and rows[0].startswith("| 50000 |")
+    rate, x = (float(v) for v in rows[0].split("|")[5].split(","))
+    assert math.isclose(rate, 1.055, abs_tol=1e-3) and math.isclose(x, 1.055 * 4e-5 / 1e-3, abs_tol=1e-4)
+    assert rows[0].split("|")[6].strip() == "0.351"

@@ -83,17 +83,22 @@ def analyse(folder):
     return t
 
 
+def point_groups(recs):
+    """The points of one specimen and damping, by (damping_frame, damping, n, L mm, seed), each list slowest rate first."""
+    groups = {}
+    for r in recs:
+        groups.setdefault((r["damping_frame"], r["damping"], r["n_particles"], r.get("H_mm"), r["seed"]), []).append(r)
+    return {key: sorted(g, key=lambda r: r["strain_rate"]) for key, g in groups.items()}
+
+
 def rate_effect(recs):
     """Each point's rate effect against the slowest rate of its size and seed: (ft / ft_slowest - 1) in %, the platen
     strain per wave transit as a share of the slowest rate's peak strain, x = rate transit / eps_peak, and
     k = effect / (100 (x - x of the slowest rate)) (a rate effect set by the wave transit alone has one k at every
     size): {id of the point's record: dict}."""
-    groups = {}
-    for r in recs:
-        groups.setdefault((r["damping_frame"], r["damping"], r["n_particles"], r.get("H_mm"), r["seed"]), []).append(r)
     out = {}
-    for g in groups.values():
-        base = min(g, key=lambda r: r["strain_rate"])
+    for g in point_groups(recs).values():
+        base = g[0]
         x0 = base["strain_rate"] * base["transit_s"] / base["eps_peak"]
         for r in g:
             x = r["strain_rate"] * r["transit_s"] / base["eps_peak"]
@@ -125,16 +130,13 @@ def fit_table(recs, study):
     qs_fit_rate: where the fit f0 + a r^p is 2 % above its value at the slowest rate), its x, and the rate the scenes'
     rule gives that size (params.size_scaled_rate from the study's largest size, n^exponent)."""
     top = max(study, key=int)
-    groups = {}
-    for r in recs:
-        groups.setdefault((r["n_particles"], r["H_mm"], r["seed"]), []).append(r)
     lines = ["| n | L mm | seed | rates /s | the fit's quasi-static rate /s, its x | the scenes' rule /s |", "|---|---|---|---|---|---|"]
-    for (n, H, seed), g in sorted(groups.items()):
+    for (_, _, n, H, seed), g in sorted(point_groups(recs).items()):
         if len(g) < 4:
             continue
         row = {r["strain_rate"]: {"ft_MPa": r["ft_MPa"]} for r in g}
         fr = tradeoff.qs_fit_rate(row, tradeoff.qs_rate_fit(row, "ft_MPa"))
-        b = min(g, key=lambda r: r["strain_rate"])
+        b = g[0]
         rule = P.size_scaled_rate(study[top]["fit_rate"], int(top), n, "brazilian", g[0]["damping_frame"], g[0]["damping"])
         lines.append(f"| {n} | {H:.0f} | {seed} | {', '.join(f'{r:g}' for r in sorted(row))} | "
                      + ("-" if fr is None else f"{fr:.3f}, {fr * b['transit_s'] / b['eps_peak']:.4f}") + f" | {rule:g} |")
@@ -145,8 +147,7 @@ def study_table(study, recs):
     """The rate effect of a quasi-static study (scripts/tradeoff.py --quasi-static: each size's seed-mean ft at each rate,
     "diff_pct" against its slowest) in the same units: x from the transit and the slowest rate's peak strain of this
     study's seed-1 point of the same size (the seeds' packings differ by a fraction of a per cent in both)."""
-    slice_ = [r for r in recs if r["seed"] == 1 and abs(r["H_mm"] / r["D_mm"] - ASPECT) < 0.05]
-    base = {r["n_particles"]: r for r in slice_ if r["strain_rate"] == min(q["strain_rate"] for q in slice_ if q["n_particles"] == r["n_particles"])}
+    base = {g[0]["n_particles"]: g[0] for g in point_groups(recs).values() if g[0]["seed"] == 1 and abs(g[0]["H_mm"] / g[0]["D_mm"] - ASPECT) < 0.05}
     lines = ["| n | seeds | slowest rate /s | rate /s: effect %, x, k | the fit's quasi-static rate /s, its x |", "|---|---|---|---|---|"]
     for n in sorted(study, key=int):
         if int(n) not in base:

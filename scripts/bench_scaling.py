@@ -1,7 +1,7 @@
 """Wall time of the C25 compression (or splitting) scene against particle count, at the quasi-static rate of each size (issue 7).
 
 /usr/bin/python3 scripts/bench_scaling.py [--test compression|brazilian] [--n 1000,2000,4000,10000[,lab]] [--threads 1,2] [--repeats 2]
-    [--rates transit|measured|fitted] [--extrapolate] [--fast-start F] [--damping-frame affine] [--damping A] [--body-orders auto,packing]
+    [--rates transit|measured|fitted [--studies A,B]] [--extrapolate] [--fast-start F] [--damping-frame affine] [--damping A] [--body-orders auto,packing]
     [--potential-pairs keep,drop] [--out bench/scaling.json]
 /usr/bin/python3 scripts/bench_scaling.py --table-only bench/scaling.json [--n 4000,10000,20000]   (no runs: a kept one's table)
 
@@ -22,6 +22,8 @@ that a slow spell of the shared host hits all of them. The rate r(N):
 0.15`: the packing `--preset lab` grows; in splitting its slice of length D/2, ~24,000 spheres); a size larger than every one its study measured has no measured rate:
 `--extrapolate` gives it the largest measured size's rate scaled by the study's exponent (params.size_scaled_rate, the
 rule a preset's rate follows to a larger specimen), and its runs say so ("rate_source").
+`--studies A,B` reads the rates from those studies instead, each size's from the first that has it (a larger size that
+scripts/crack_timing.py ran at the study's rates, by the same rule: its bench/crack_timing/quasi_static[...].json).
 `--damping-frame affine` runs the scenes with the damping of the velocity fluctuation (Params.damping_frame,
 ConcreteAffineDamping) and takes `measured` / `fitted` rates from that study's quasi_static_affine.json
 (`scripts/tradeoff.py --quasi-static --damping-frame affine`); `--damping A` runs them at the damping alpha A and
@@ -109,6 +111,18 @@ def measured_rates(path=rates_path(), key="rate"):
                  f"[--damping-frame affine]), or use --rates transit")
     with open(path) as f:
         return {int(n): v[key] if key == "rate" else float(f"{v[key]:.3g}") for n, v in json.load(f).items() if v.get(key)}
+
+
+def merged_rates(paths, key="rate"):
+    """({n: quasi-static rate}, {n: the study's path}) from several studies (--studies; measured_rates each): each size's
+    rate from the first study that has it, e.g. the quasi-static study's sizes and then a larger one that
+    scripts/crack_timing.py ran at the study's rates (its quasi_static[...].json, by the same rule)."""
+    q, where = {}, {}
+    for path in paths:
+        for n, v in measured_rates(path, key).items():
+            if n not in q:
+                q[n], where[n] = v, path
+    return q, where
 
 
 def run(n, threads, strain_rate, seed, fast_start=1.0, frame="absolute", damping=None, rate_source=None, body_order=None, potential_pairs=None,
@@ -206,6 +220,9 @@ def main():
     ap.add_argument("--rates", choices=("measured", "fitted", "transit"), default="transit", help="r(N): see above (default transit)")
     ap.add_argument("--extrapolate", action="store_true", help="--rates measured / fitted: a size beyond the study's largest gets that "
                     "size's rate scaled by the study's exponent (params.size_scaled_rate)")
+    ap.add_argument("--studies", default=None, help="--rates measured / fitted: the studies' JSONs to read the rates from, a comma list, "
+                    "each size's from the first that has it (default: the test's quasi-static study in bench/tradeoff/; e.g. "
+                    "add bench/crack_timing/quasi_static_brazilian_affine_damping0.2.json for 50,000 spheres)")
     ap.add_argument("--rate0", type=float, default=1.0, help="--rates transit: the strain rate at n 2000 (default 1/s, the balanced preset)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--fast-start", type=float, default=1.0, help="the platens this many times faster until damage begins (default 1: a constant rate)")
@@ -237,14 +254,15 @@ def main():
     ns, js = parse_sizes(a.n, a.test), [int(x) for x in a.threads.split(",")]
     variants = parse_variants(a.body_orders, a.potential_pairs)
     if a.rates in ("measured", "fitted"):
-        path = rates_path(a.damping_frame, a.damping, a.test)
-        q = measured_rates(path, key="rate" if a.rates == "measured" else "fit_rate")
+        paths = [rates_path(a.damping_frame, a.damping, a.test)] if a.studies is None else [os.path.abspath(p) for p in a.studies.split(",")]
+        q, where = merged_rates(paths, key="rate" if a.rates == "measured" else "fit_rate")
         got = study_rates(q, ns, a.extrapolate, a.damping_frame, a.damping, a.test)
         missing = [n for n in ns if got[n] is None]
         if missing:
-            sys.exit(f"bench_scaling.py: error: no {a.rates} quasi-static rate for n {missing} in {os.path.relpath(path, REPO)} "
+            sys.exit(f"bench_scaling.py: error: no {a.rates} quasi-static rate for n {missing} in {', '.join(os.path.relpath(p, REPO) for p in paths)} "
                      f"(scripts/tradeoff.py --quasi-static{'' if a.extrapolate else '; --extrapolate for a size beyond its largest'})")
-        rates, sources = {n: got[n][0] for n in ns}, {n: got[n][1] for n in ns}
+        rates = {n: got[n][0] for n in ns}
+        sources = {n: f"{got[n][1]} ({os.path.relpath(where[n if n in where else max(q)], REPO)})" for n in ns}
     else:
         rates, sources = {n: rate(n, a.rate0) for n in ns}, {n: None for n in ns}
     runs = []

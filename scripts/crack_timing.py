@@ -14,13 +14,16 @@ the peak comes, how many bonds are broken then; and the rate effect against the 
 seed in transit units (rate_effect). `--aspect 2` runs a whole cylinder's shape (L = 2 D) instead of the slice.
 Each point's figures go to <out>/<point>.json, the table to <out>/README.md, with the quasi-static study `--study`
 in the same units and, for a size run at four rates or more, its quasi-static rate by the study's rule against the
-rate the scenes' rule gives it (fit_table; bench/README.md, session 35).
+rate the scenes' rule gives it (fit_table; bench/README.md, session 35). Those sizes' quasi-static rates, on the mean ft
+of their seeds (quasi_static), go to <out>/quasi_static_brazilian_<frame>_damping<A>.json in the study's own shape, for
+`scripts/bench_scaling.py --rates fitted --studies` (session 36).
 """
 
 import argparse
 import csv
 import json
 import os
+import statistics
 import subprocess
 import sys
 
@@ -125,22 +128,50 @@ def table(recs):
 STUDY = os.path.join(REPO, "bench", "tradeoff", "quasi_static_brazilian_affine_damping0.2.json")
 
 
+def quasi_static(recs):
+    """The quasi-static study's rule (tradeoff.qs_rule: the fastest rate within 2 % of the slowest, on the rates run and on
+    the fit f0 + a r^p) on this page's slices (L = D/2) of each size run at four rates or more, on the seed-mean ft of the
+    seeds that ran the rates of the seed with the most (the same packings at every rate): {(damping_frame, damping): {n: {"seeds",
+    "rates": {rate: {"ft_MPa", "steps", "diff_pct"}}, "rate", "fit", "fit_rate", "x", "L_mm"}}}, x the fit's rate x
+    transit / peak strain (the seeds' means at the slowest rate). Of the shape of tradeoff.quasi_static's, so that
+    scripts/bench_scaling.py --studies reads its sizes' rates."""
+    sizes = {}
+    for (frame, damping, n, H, seed), g in point_groups(recs).items():
+        if abs(H / g[0]["D_mm"] - ASPECT) < 0.05:
+            sizes.setdefault((frame, damping, n), {})[seed] = {r["strain_rate"]: r for r in g}
+    out = {}
+    for (frame, damping, n), by_seed in sorted(sizes.items()):
+        full = max(sorted(by_seed), key=lambda s: len(by_seed[s]))  # the seed with the most rates (the first of a tie)
+        rates = sorted(by_seed[full])
+        seeds = [s for s in sorted(by_seed) if set(rates) <= set(by_seed[s])]
+        if len(rates) < 4:
+            continue
+        row = {v: {k: statistics.mean(by_seed[s][v][k] for s in seeds) for k in ("ft_MPa", "steps")} for v in rates}
+        q = tradeoff.qs_rule(row, "ft_MPa", rates)
+        slowest = [by_seed[s][rates[0]] for s in seeds]
+        mean = lambda k: statistics.mean(r[k] for r in slowest)  # noqa: E731
+        x = None if q["fit_rate"] is None else q["fit_rate"] * mean("transit_s") / mean("eps_peak")
+        out.setdefault((frame, damping), {})[n] = {"seeds": seeds, **q, "x": x, "L_mm": mean("H_mm")}
+    return out
+
+
 def fit_table(recs, study):
-    """The quasi-static rate of each size and seed run at four rates or more, by the study's own rule (tradeoff.qs_rate_fit,
-    qs_fit_rate: where the fit f0 + a r^p is 2 % above its value at the slowest rate), its x, and the rate the scenes'
-    rule gives that size (params.size_scaled_rate from the study's largest size, n^exponent)."""
+    """The quasi-static rate of each size run at four rates or more (quasi_static: the study's own rule), of each seed
+    and, where several seeds ran every rate, of their mean ft; its x; and the rate the scenes' rule gives that size
+    (params.size_scaled_rate from the study's largest size, n^exponent)."""
     top = max(study, key=int)
     lines = ["| n | L mm | seed | rates /s | the fit's quasi-static rate /s, its x | the scenes' rule /s |", "|---|---|---|---|---|---|"]
-    for (_, _, n, H, seed), g in sorted(point_groups(recs).items()):
-        if len(g) < 4:
-            continue
-        row = {r["strain_rate"]: {"ft_MPa": r["ft_MPa"]} for r in g}
-        fr = tradeoff.qs_fit_rate(row, tradeoff.qs_rate_fit(row, "ft_MPa"))
-        b = g[0]
-        rule = P.size_scaled_rate(study[top]["fit_rate"], int(top), n, "brazilian", g[0]["damping_frame"], g[0]["damping"])
-        lines.append(f"| {n} | {H:.0f} | {seed} | {', '.join(f'{r:g}' for r in sorted(row))} | "
-                     + ("-" if fr is None else f"{fr:.3f}, {fr * b['transit_s'] / b['eps_peak']:.4f}") + f" | {rule:g} |")
-    return "\n".join(lines)
+    rows = [(s, qs) for s in sorted({r["seed"] for r in recs}) for qs in quasi_static([r for r in recs if r["seed"] == s]).items()]
+    rows += [(None, (key, {n: v for n, v in by_n.items() if len(v["seeds"]) > 1})) for key, by_n in quasi_static(recs).items()]
+    cells = []
+    for seed, ((frame, damping), by_n) in rows:
+        for n, v in by_n.items():
+            rule = P.size_scaled_rate(study[top]["fit_rate"], int(top), n, "brazilian", frame, damping)
+            fr = v["fit_rate"]
+            cells.append(((frame, damping, n, seed is None, seed or 0),
+                          f"| {n} | {v['L_mm']:.0f} | {seed if seed is not None else ','.join(map(str, v['seeds'])) + ' (mean ft)'} | "
+                          f"{', '.join(f'{r:g}' for r in sorted(v['rates']))} | " + ("-" if fr is None else f"{fr:.3f}, {v['x']:.4f}") + f" | {rule:g} |"))
+    return "\n".join(lines + [line for _, line in sorted(cells)])
 
 
 def study_table(study, recs):
@@ -198,6 +229,8 @@ def main():
         if f.startswith("brazilian-") and f.endswith(".json"):
             with open(os.path.join(a.out, f)) as fh:
                 recs.append(json.load(fh))
+    for (frame, damping), by_n in quasi_static(recs).items():  # the sizes' quasi-static rates, for bench_scaling.py --studies
+        write_json(os.path.join(a.out, tradeoff.qs_name("brazilian", frame, damping) + ".json"), {str(n): v for n, v in by_n.items()})
     write_atomic(os.path.join(a.out, "README.md"), "# How the splitting peak arrives (scripts/crack_timing.py)\n\n"
                  "Each row is a point of `/usr/bin/python3 scripts/crack_timing.py --n N --rates R --seeds S [--aspect 2] "
                  "[--damping-frame F --damping A]` (the defaults: affine, 0.2): C25 splitting, the provisional set, dt_safety 0.8, a constant rate, "
@@ -213,7 +246,8 @@ def main():
             f.write(f"\nThe quasi-static study `{os.path.relpath(a.study, REPO)}` (the seeds' mean ft) in the same units: x = (rate - the "
                     "slowest) x transit / peak strain, the transit and the peak strain at the slowest rate of this page's seed-1 point; "
                     "k = effect / x; the fit's quasi-static rate (tradeoff.qs_fit_rate) in x: rate x transit / peak strain.\n\n" + study_table(study, recs) + "\n"
-                    "\nThis page's sizes run at four rates or more, by the same rule (one seed), against the rate the scenes' rule "
+                    "\nThis page's sizes run at four rates or more, by the same rule (crack_timing.quasi_static; each seed, and the mean ft of the "
+                    "seeds that ran every rate), against the rate the scenes' rule "
                     f"gives them (params.size_scaled_rate from the study's n {max(study, key=int)}):\n\n" + fit_table(recs, study) + "\n")
     print(table(recs))
 

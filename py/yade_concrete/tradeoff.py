@@ -118,21 +118,30 @@ def quasi_static(recs, tol_pct=QS_TOL_PCT, sizes=QS_N, test="compression", frame
         for v in rates:
             sel = [r for r in rs if r["fields"]["strain_rate"] == v and r["seed"] in seeds]
             row[v] = {k: statistics.mean(r[k] for r in sel) for k in (k_s, "steps", "wall_s")}
-        for v in rates:
-            row[v]["diff_pct"] = 100 * (row[v][k_s] / row[rates[0]][k_s] - 1)
-        ours = qs_rates(n, frame, damping, test)
-        q = None  # until the size's slowest rate is run, no answer
-        if rates[0] == ours[0]:
-            for v in ours:
-                if v not in row:  # a rate not run yet: no answer (it might fail the tolerance)
-                    q = None
-                    break
-                if abs(row[v]["diff_pct"]) > tol_pct:
-                    break
-                q = v
-        fit = qs_rate_fit(row, k_s) if q is not None else None
-        out[n] = {"seeds": seeds, "rates": row, "rate": q, "fit": fit, "fit_rate": qs_fit_rate(row, fit, tol_pct)}
+        out[n] = {"seeds": seeds, **qs_rule(row, k_s, qs_rates(n, frame, damping, test), tol_pct)}
     return out
+
+
+def qs_rule(row, k_s, ours, tol_pct=QS_TOL_PCT):
+    """The study's rule on one size's seed-mean strengths by rate (row: {rate: {k_s, ...}}; ours: the rates its study
+    runs, slowest first): {"rates": row with each rate's "diff_pct" against the slowest run, "rate": q(n), the fastest
+    of `ours` within tol_pct with every slower one (None until the slowest of `ours` and every rate up to the first out
+    of the tolerance are run), "fit": qs_rate_fit, "fit_rate": q(n) read off the fit (qs_fit_rate), both None until q(n)
+    is known}. quasi_static's, and scripts/crack_timing.py's for the sizes it runs beyond the study."""
+    rates = sorted(row)
+    for v in rates:
+        row[v]["diff_pct"] = 100 * (row[v][k_s] / row[rates[0]][k_s] - 1)
+    q = None  # until the size's slowest rate is run, no answer
+    if rates[0] == ours[0]:
+        for v in ours:
+            if v not in row:  # a rate not run yet: no answer (it might fail the tolerance)
+                q = None
+                break
+            if abs(row[v]["diff_pct"]) > tol_pct:
+                break
+            q = v
+    fit = qs_rate_fit(row, k_s) if q is not None else None
+    return {"rates": row, "rate": q, "fit": fit, "fit_rate": qs_fit_rate(row, fit, tol_pct)}
 
 
 def qs_unsettled(qs, tol_pct=QS_TOL_PCT):

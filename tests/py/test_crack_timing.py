@@ -76,7 +76,7 @@ def test_fit_table_reads_the_quasi_static_rate_of_a_size_by_hand():
     (4.025 x 1.02 - 4) / 0.1 = 1.055/s; the scenes' rule from a study's 0.625/s at n 20000 to n 50000:
     0.625 x 2.5^-0.630 = 0.351/s (3 digits); a size with three rates has no row."""
     m = load_script("crack_timing")
-    rec = lambda n, rate: dict(damping_frame="affine", damping=0.2, n_particles=n, H_mm=96.0, seed=1, strain_rate=rate,
+    rec = lambda n, rate: dict(damping_frame="affine", damping=0.2, n_particles=n, D_mm=192.0, H_mm=96.0, seed=1, strain_rate=rate, steps=1000,
                                ft_MPa=4.0 + 0.1 * rate, eps_peak=1e-3, transit_s=4e-5)
     recs = [rec(50000, r) for r in (0.25, 0.5, 1.0, 2.0)] + [rec(8000, r) for r in (0.25, 1.0, 4.0)]
     t = m.fit_table(recs, {"20000": {"fit_rate": 0.625}})
@@ -85,3 +85,29 @@ def test_fit_table_reads_the_quasi_static_rate_of_a_size_by_hand():
     rate, x = (float(v) for v in rows[0].split("|")[5].split(","))
     assert math.isclose(rate, 1.055, abs_tol=1e-3) and math.isclose(x, 1.055 * 4e-5 / 1e-3, abs_tol=1e-4)
     assert rows[0].split("|")[6].strip() == "0.351"
+
+
+def test_quasi_static_rate_of_the_seeds_mean_by_hand():
+    """Seeds 1 and 2 at 0.25-2/s, ft = 4.0 / 4.2 + 0.1 rate; seed 3 at three of those rates only; a whole cylinder
+    (L = 2 D) at the same rates. The seeds' mean is 4.1 + 0.1 rate over seeds 1-2 (seed 3 lacks 2/s): 4.125 MPa at
+    0.25/s, +0.61 / +1.82 / +4.24 % at 0.5 / 1 / 2 /s, so the grid's quasi-static rate is 1/s and the fit's
+    (4.125 x 1.02 - 4.1) / 0.1 = 1.075/s, at x = 1.075 x 4.5e-5 / 1e-3 (the seeds' mean transit 4.5e-5 s). Each seed
+    alone: (4.025 x 1.02 - 4) / 0.1 = 1.055 and (4.225 x 1.02 - 4.2) / 0.1 = 1.095/s; the table has both and the
+    mean's row; the cylinder has none."""
+    m = load_script("crack_timing")
+
+    def rec(seed, rate, H=96.0):
+        return dict(damping_frame="affine", damping=0.2, n_particles=50000, D_mm=192.0, H_mm=H, seed=seed, strain_rate=rate, steps=1000 / rate,
+                    ft_MPa=(4.0 if seed != 2 else 4.2) + 0.1 * rate, eps_peak=1e-3, transit_s=4e-5 if seed == 1 else 5e-5)
+
+    rates = (0.25, 0.5, 1.0, 2.0)
+    recs = [rec(s, r) for s in (1, 2) for r in rates] + [rec(3, r) for r in rates[:3]] + [rec(1, r, H=384.0) for r in rates]
+    q = m.quasi_static(recs)
+    assert list(q) == [("affine", 0.2)] and list(q[("affine", 0.2)]) == [50000]
+    v = q[("affine", 0.2)][50000]
+    assert v["seeds"] == [1, 2] and v["rate"] == 1.0 and math.isclose(v["L_mm"], 96.0)
+    assert math.isclose(v["rates"][0.25]["ft_MPa"], 4.125) and math.isclose(v["rates"][2.0]["diff_pct"], 100 * (4.3 / 4.125 - 1))
+    assert math.isclose(v["fit_rate"], 1.075, abs_tol=1e-3) and math.isclose(v["x"], 1.075 * 4.5e-5 / 1e-3, abs_tol=1e-4)
+    rows = m.fit_table(recs, {"20000": {"fit_rate": 0.625}}).splitlines()[2:]
+    assert [r.split("|")[3].strip() for r in rows] == ["1", "2", "1,2 (mean ft)"]
+    assert [round(float(r.split("|")[5].split(",")[0]), 3) for r in rows] == [1.055, 1.095, 1.075]

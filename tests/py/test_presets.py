@@ -294,6 +294,20 @@ def test_scaling_bench_measured_rates_missing_file_is_named(tmp_path):
     assert m.measured_rates(str(p), key="fit_rate") == {2000: 1.11}
 
 
+def test_scaling_bench_reads_each_sizes_rate_from_the_first_study_that_has_it(tmp_path):
+    """--studies A,B: the quasi-static study's sizes from A, a larger size that only B (scripts/crack_timing.py's
+    quasi_static[...].json) has from B; a size in both keeps A's."""
+    m = _bench_scaling()
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    a.write_text('{"2000": {"rate": 2.0, "fit_rate": 2.744}, "20000": {"rate": 0.5, "fit_rate": 0.6249}}')
+    b.write_text('{"20000": {"rate": 0.25, "fit_rate": 0.5}, "50000": {"rate": 0.25, "fit_rate": 0.42949}}')
+    q, where = m.merged_rates([str(a), str(b)], key="fit_rate")
+    assert q == {2000: 2.74, 20000: 0.625, 50000: 0.429}
+    assert where == {2000: str(a), 20000: str(a), 50000: str(b)}
+    with pytest.raises(SystemExit, match="none.json"):
+        m.merged_rates([str(a), str(tmp_path / "none.json")])
+
+
 def test_scaling_bench_extrapolates_a_rate_only_beyond_the_study_and_says_so():
     # --extrapolate: q = 1/s at n 2000, 0.5/s at n 16000; n 128000 = 8 x 16000 gets 0.5 x 8^e with alpha 0.2's affine
     # exponent e = -0.293: 0.5 x 0.5438 = 0.272/s; a size inside the study's range that it did not measure gets none

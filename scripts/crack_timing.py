@@ -128,12 +128,14 @@ def table(recs):
 STUDY = os.path.join(REPO, "bench", "tradeoff", "quasi_static_brazilian_affine_damping0.2.json")
 
 
-def quasi_static(recs):
+def quasi_static(recs, common=False):
     """The quasi-static study's rule (tradeoff.qs_rule: the fastest rate within 2 % of the slowest, on the rates run and on
     the fit f0 + a r^p) on this page's slices (L = D/2) of each size run at four rates or more, on the seed-mean ft of the
-    seeds that ran the rates of the seed with the most (the same packings at every rate): {(damping_frame, damping): {n: {"seeds",
-    "rates": {rate: {"ft_MPa", "steps", "diff_pct"}}, "rate", "fit", "fit_rate", "x", "L_mm"}}}, x the fit's rate x
-    transit / peak strain (the seeds' means at the slowest rate). Of the shape of tradeoff.quasi_static's, so that
+    seeds that ran the rates of the seed with the most (the same packings at every rate; `common`: of every seed, on the
+    rates they all ran, where those are four or more): {(damping_frame, damping): {n: {"seeds", "rates": {rate: {"ft_MPa",
+    "steps", "diff_pct"}}, "rate", "fit", "fit_rate", "x", "L_mm", "unsettled"}}}, x the fit's rate x transit / peak strain
+    (the seeds' means at the slowest rate), "unsettled" tradeoff.qs_unsettled's verdict (the two slowest rates more than
+    half the tolerance apart: a slower rate is needed). Of the shape of tradeoff.quasi_static's, so that
     scripts/bench_scaling.py --studies reads its sizes' rates."""
     sizes = {}
     for (frame, damping, n, H, seed), g in point_groups(recs).items():
@@ -141,9 +143,12 @@ def quasi_static(recs):
             sizes.setdefault((frame, damping, n), {})[seed] = {r["strain_rate"]: r for r in g}
     out = {}
     for (frame, damping, n), by_seed in sorted(sizes.items()):
-        full = max(sorted(by_seed), key=lambda s: len(by_seed[s]))  # the seed with the most rates (the first of a tie)
-        rates = sorted(by_seed[full])
-        seeds = [s for s in sorted(by_seed) if set(rates) <= set(by_seed[s])]
+        if common:
+            seeds, rates = sorted(by_seed), sorted(set.intersection(*(set(v) for v in by_seed.values())))
+        else:
+            full = max(sorted(by_seed), key=lambda s: len(by_seed[s]))  # the seed with the most rates (the first of a tie)
+            rates = sorted(by_seed[full])
+            seeds = [s for s in sorted(by_seed) if set(rates) <= set(by_seed[s])]
         if len(rates) < 4:
             continue
         row = {v: {k: statistics.mean(by_seed[s][v][k] for s in seeds) for k in ("ft_MPa", "steps")} for v in rates}
@@ -151,26 +156,41 @@ def quasi_static(recs):
         slowest = [by_seed[s][rates[0]] for s in seeds]
         mean = lambda k: statistics.mean(r[k] for r in slowest)  # noqa: E731
         x = None if q["fit_rate"] is None else q["fit_rate"] * mean("transit_s") / mean("eps_peak")
-        out.setdefault((frame, damping), {})[n] = {"seeds": seeds, **q, "x": x, "L_mm": mean("H_mm")}
+        out.setdefault((frame, damping), {})[n] = {"seeds": seeds, **q, "x": x, "L_mm": mean("H_mm"),
+                                                   "unsettled": bool(tradeoff.qs_unsettled({n: q}))}
     return out
 
 
 def fit_table(recs, study):
     """The quasi-static rate of each size run at four rates or more (quasi_static: the study's own rule), of each seed
-    and, where several seeds ran every rate, of their mean ft; its x; and the rate the scenes' rule gives that size
-    (params.size_scaled_rate from the study's largest size, n^exponent)."""
+    and, where quasi_static's mean takes several seeds, of their mean ft; where the seeds ran different rates, also each
+    seed and their mean on the rates they all ran (quasi_static(common=True)), for a like-for-like spread; its x; how
+    far the slowest run is above the fit's zero-rate ft (and whether the two slowest are unsettled: a slower rate is
+    needed); and the rate the scenes' rule gives that size (params.size_scaled_rate from the study's largest size,
+    n^exponent)."""
     top = max(study, key=int)
-    lines = ["| n | L mm | seed | rates /s | the fit's quasi-static rate /s, its x | the scenes' rule /s |", "|---|---|---|---|---|---|"]
-    rows = [(s, qs) for s in sorted({r["seed"] for r in recs}) for qs in quasi_static([r for r in recs if r["seed"] == s]).items()]
-    rows += [(None, (key, {n: v for n, v in by_n.items() if len(v["seeds"]) > 1})) for key, by_n in quasi_static(recs).items()]
+    lines = ["| n | L mm | seed | rates /s | the fit's quasi-static rate /s, its x | the slowest run above the fit's f0 % | the scenes' rule /s |",
+             "|---|---|---|---|---|---|---|"]
+    seeds = sorted({r["seed"] for r in recs})
+    own = {s: quasi_static([r for r in recs if r["seed"] == s]) for s in seeds}
+    mean = quasi_static(recs)
+    rows = [(s, False, qs) for s in seeds for qs in own[s].items()]
+    rows += [(None, False, (key, {n: v for n, v in by_n.items() if len(v["seeds"]) > 1})) for key, by_n in mean.items()]
+    for key, by_n in quasi_static(recs, common=True).items():  # the rates every seed ran, where some seed ran more
+        by_n = {n: v for n, v in by_n.items() if v["seeds"] != mean[key][n]["seeds"]}
+        rows.append((None, True, (key, by_n)))
+        rows += [(s, True, (key, {n: quasi_static([r for r in recs if r["seed"] == s and r["strain_rate"] in v["rates"]])[key][n]}))
+                 for n, v in by_n.items() for s in v["seeds"] if set(own[s][key][n]["rates"]) != set(v["rates"])]
     cells = []
-    for seed, ((frame, damping), by_n) in rows:
+    for seed, on_common, ((frame, damping), by_n) in rows:
         for n, v in by_n.items():
             rule = P.size_scaled_rate(study[top]["fit_rate"], int(top), n, "brazilian", frame, damping)
-            fr = v["fit_rate"]
-            cells.append(((frame, damping, n, seed is None, seed or 0),
-                          f"| {n} | {v['L_mm']:.0f} | {seed if seed is not None else ','.join(map(str, v['seeds'])) + ' (mean ft)'} | "
-                          f"{', '.join(f'{r:g}' for r in sorted(v['rates']))} | " + ("-" if fr is None else f"{fr:.3f}, {v['x']:.4f}") + f" | {rule:g} |"))
+            fr, fit = v["fit_rate"], v["fit"]
+            who = str(seed) if seed is not None else ",".join(map(str, v["seeds"])) + " (mean ft)"
+            rates = ", ".join(f"{r:g}" for r in sorted(v["rates"])) + (" (the rates every seed ran)" if on_common else "")
+            slow = "-" if fit is None else f"{fit['slowest_pct']:+.1f}" + (" (unsettled)" if v["unsettled"] else "")
+            cells.append(((frame, damping, n, on_common, seed is None, seed or 0),
+                          f"| {n} | {v['L_mm']:.0f} | {who} | {rates} | " + ("-" if fr is None else f"{fr:.3f}, {v['x']:.4f}") + f" | {slow} | {rule:g} |"))
     return "\n".join(lines + [line for _, line in sorted(cells)])
 
 
@@ -246,8 +266,9 @@ def main():
             f.write(f"\nThe quasi-static study `{os.path.relpath(a.study, REPO)}` (the seeds' mean ft) in the same units: x = (rate - the "
                     "slowest) x transit / peak strain, the transit and the peak strain at the slowest rate of this page's seed-1 point; "
                     "k = effect / x; the fit's quasi-static rate (tradeoff.qs_fit_rate) in x: rate x transit / peak strain.\n\n" + study_table(study, recs) + "\n"
-                    "\nThis page's sizes run at four rates or more, by the same rule (crack_timing.quasi_static; each seed, and the mean ft of the "
-                    "seeds that ran every rate), against the rate the scenes' rule "
+                    "\nThis page's sizes run at four rates or more, by the same rule (crack_timing.quasi_static, fit_table: each seed; the mean ft of the "
+                    "seeds that ran every rate; where the seeds ran different rates, each seed and their mean on the rates they all ran, "
+                    "like for like; \"unsettled\": the two slowest rates more than 1 % apart, a slower rate needed), against the rate the scenes' rule "
                     f"gives them (params.size_scaled_rate from the study's n {max(study, key=int)}):\n\n" + fit_table(recs, study) + "\n")
     print(table(recs))
 

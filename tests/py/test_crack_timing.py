@@ -74,7 +74,8 @@ def test_rate_effect_in_transit_units_by_hand():
 def test_fit_table_reads_the_quasi_static_rate_of_a_size_by_hand():
     """ft = 4 + 0.1 rate (MPa) at four rates: the fit is that line, 2 % above its value at 0.25/s (4.025) at
     (4.025 x 1.02 - 4) / 0.1 = 1.055/s; the scenes' rule from a study's 0.625/s at n 20000 to n 50000:
-    0.625 x 2.5^-0.630 = 0.351/s (3 digits); a size with three rates has no row."""
+    0.625 x 2.5^-0.630 = 0.351/s (3 digits); the slowest run 0.025 / 4 = +0.6 % above the fit's zero-rate ft; a size
+    with three rates has no row."""
     m = load_script("crack_timing")
     rec = lambda n, rate: dict(damping_frame="affine", damping=0.2, n_particles=n, D_mm=192.0, H_mm=96.0, seed=1, strain_rate=rate, steps=1000,
                                ft_MPa=4.0 + 0.1 * rate, eps_peak=1e-3, transit_s=4e-5)
@@ -84,7 +85,8 @@ def test_fit_table_reads_the_quasi_static_rate_of_a_size_by_hand():
     assert len(rows) == 1 and rows[0].startswith("| 50000 |")
     rate, x = (float(v) for v in rows[0].split("|")[5].split(","))
     assert math.isclose(rate, 1.055, abs_tol=1e-3) and math.isclose(x, 1.055 * 4e-5 / 1e-3, abs_tol=1e-4)
-    assert rows[0].split("|")[6].strip() == "0.351"
+    assert rows[0].split("|")[6].strip() == "+0.6"  # 0.025 / 4.0: the slowest run above the fit's zero-rate ft, %
+    assert rows[0].split("|")[7].strip() == "0.351"
 
 
 def test_quasi_static_rate_of_the_seeds_mean_by_hand():
@@ -111,3 +113,33 @@ def test_quasi_static_rate_of_the_seeds_mean_by_hand():
     rows = m.fit_table(recs, {"20000": {"fit_rate": 0.625}}).splitlines()[2:]
     assert [r.split("|")[3].strip() for r in rows] == ["1", "2", "1,2 (mean ft)"]
     assert [round(float(r.split("|")[5].split(",")[0]), 3) for r in rows] == [1.055, 1.095, 1.075]
+
+
+def test_quasi_static_mean_on_the_rates_every_seed_ran():
+    """Seed 1 at 0.125-2/s, seeds 2 and 3 at the four faster of those, ft = 4.0 (seeds 1, 3) / 4.2 (seed 2) + 0.1 rate.
+    The study's rule takes the seeds that ran 0.125/s, seed 1 alone: 4.0125 MPa there, +2.18 % at 1/s, so the grid's
+    rate is 0.5/s and the fit's (4.0125 x 1.02 - 4) / 0.1 = 0.9275/s. On the rates every seed ran (common) the mean is
+    over all three, 4.0667 + 0.1 rate, 4.0917 MPa at 0.25/s, +0.61 % at 0.5/s, +1.83 % at 1/s, +4.28 % at 2/s: the
+    grid's rate is 1/s and the fit's (4.0917 x 1.02 - 4.0667) / 0.1 = 1.0683/s, at x = 1.0683 x 4.667e-5 / 1e-3 (the
+    three seeds' mean transit at 0.25/s); its slowest run is 0.25 / 4.0667 = +0.61 % above the fit's f0, settled. The
+    table has each seed, seed 1 on the common rates too (1.055/s) and the common mean, not a one-seed mean."""
+    m = load_script("crack_timing")
+
+    def rec(seed, rate):
+        return dict(damping_frame="affine", damping=0.2, n_particles=50000, D_mm=192.0, H_mm=96.0, seed=seed, strain_rate=rate, steps=1000 / rate,
+                    ft_MPa=(4.0 if seed != 2 else 4.2) + 0.1 * rate, eps_peak=1e-3, transit_s=4e-5 if seed == 1 else 5e-5)
+
+    rates = (0.125, 0.25, 0.5, 1.0, 2.0)
+    recs = [rec(1, r) for r in rates] + [rec(s, r) for s in (2, 3) for r in rates[1:]]
+    v = m.quasi_static(recs)[("affine", 0.2)][50000]
+    assert v["seeds"] == [1] and sorted(v["rates"]) == list(rates) and v["rate"] == 0.5 and not v["unsettled"]
+    assert math.isclose(v["fit_rate"], 0.9275, abs_tol=1e-3)
+    v = m.quasi_static(recs, common=True)[("affine", 0.2)][50000]
+    assert v["seeds"] == [1, 2, 3] and sorted(v["rates"]) == [0.25, 0.5, 1.0, 2.0] and v["rate"] == 1.0 and not v["unsettled"]
+    assert math.isclose(v["rates"][0.25]["ft_MPa"], 12.275 / 3) and math.isclose(v["rates"][2.0]["diff_pct"], 100 * (12.8 / 12.275 - 1))
+    assert math.isclose(v["fit_rate"], (12.275 / 3 * 1.02 - 12.2 / 3) / 0.1, abs_tol=1e-3)
+    assert math.isclose(v["x"], v["fit_rate"] * 14e-5 / 3 / 1e-3, rel_tol=1e-6)
+    assert math.isclose(v["fit"]["slowest_pct"], 100 * 0.025 / (12.2 / 3), abs_tol=1e-3)
+    rows = m.fit_table(recs, {"20000": {"fit_rate": 0.625}}).splitlines()[2:]
+    assert [r.split("|")[3].strip() for r in rows] == ["1", "2", "3", "1", "1,2,3 (mean ft)"]
+    assert [round(float(r.split("|")[5].split(",")[0]), 3) for r in rows] == [0.928, 1.095, 1.055, 1.055, 1.068]

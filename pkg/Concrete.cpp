@@ -459,14 +459,33 @@ void ConcreteForceFlush::action()
 	if (!law) throw std::invalid_argument("ConcreteForceFlush.law is not set: give it the Law2_ScGeom_ConcretePhys_Concrete of the InteractionLoop");
 	Law2_ScGeom_ConcretePhys_Concrete& L = *law;
 	const size_t                       threads = L.forceBuffer.size();
-	if (L.bufferIter == scene->iter) { // armed for this step: sum over the threads, one add per body, and zero
+	// one body's sums over the threads' buffers, which it zeroes
+	const auto take = [&L, threads](size_t id, Vector3r& f, Vector3r& t) {
+		f = t = Vector3r::Zero();
+		for (size_t th = 0; th < threads; th++) {
+			f += L.forceBuffer[th][id];
+			t += L.torqueBuffer[th][id];
+			L.forceBuffer[th][id] = L.torqueBuffer[th][id] = Vector3r::Zero();
+		}
+	};
+	if (L.bufferIter == scene->iter && parallel) { // armed: every thread sums its share of the bodies into the synced array
+		ForceContainer& fc = scene->forces;
+		// the summed array as long as the buffers (sync resizes it when a thread's largest id grows), then the other
+		// laws' per-thread forces into it (sync adds and zeroes them); addForceUnsynced writes only the body's own entry
+		if (L.bufferSize > 0) fc.addMaxId(Body::id_t(L.bufferSize - 1));
+		fc.sync();
+		const long nb = long(L.bufferSize);
+#pragma omp parallel for schedule(static)
+		for (long id = 0; id < nb; id++) {
+			Vector3r f, t;
+			take(size_t(id), f, t);
+			if (f != Vector3r::Zero()) fc.addForceUnsynced(Body::id_t(id), f);
+			if (t != Vector3r::Zero()) fc.addTorqueUnsynced(Body::id_t(id), t);
+		}
+	} else if (L.bufferIter == scene->iter) { // armed, on one thread: one add per body
 		for (size_t id = 0; id < L.bufferSize; id++) {
-			Vector3r f = Vector3r::Zero(), t = Vector3r::Zero();
-			for (size_t th = 0; th < threads; th++) {
-				f += L.forceBuffer[th][id];
-				t += L.torqueBuffer[th][id];
-				L.forceBuffer[th][id] = L.torqueBuffer[th][id] = Vector3r::Zero();
-			}
+			Vector3r f, t;
+			take(id, f, t);
 			if (f != Vector3r::Zero()) scene->forces.addForce(Body::id_t(id), f);
 			if (t != Vector3r::Zero()) scene->forces.addTorque(Body::id_t(id), t);
 		}

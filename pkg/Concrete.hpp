@@ -205,6 +205,10 @@ public:
 		"the cores; bench/README.md). Without this engine (never added, removed, or ``dead``) the law adds to ``O.forces`` "
 		"directly; the forces are the same up to the order of summation.",
 		((shared_ptr<Law2_ScGeom_ConcretePhys_Concrete>, law, , , "The law whose buffers this engine flushes (the one in InteractionLoop)."))
+		((bool, parallel, true, , "Sum the threads' buffers on every OpenMP thread, each body once, straight into ``O.forces``' summed array after "
+		"syncing it (``ForceContainer::sync``, which adds the other laws' per-thread forces first; no shared flag is written per body). "
+		"False: on one thread, through ``O.forces.addForce`` (before session 37). The same sums at -j1, bit for bit; at -j2 the "
+		"platen contacts' forces are added in another order."))
 	);
 	// clang-format on
 };

@@ -6,11 +6,13 @@
 
 The C25 compression scene at 2,000 spheres (`--n N`: others; the main job's law and engines), 230 steps after
 bonding; the instruction count of those steps against N is docs/profile.md's session-7 table.
-`--direct`: without the scene's ConcreteForceFlush, so that the law adds every contact force to O.forces itself.
+`--direct`: without the scene's ConcreteForceFlush, so that the law adds every contact force to O.forces itself;
+`--flush-serial`: with it, but summing its buffers on one thread (ConcreteForceFlush.parallel False, before session 37).
 
 `--timing [--n N] [--strain-rate R] [--steps K]` instead: YADE's own engine timers (O.timingEnabled, wall clock)
 over the whole loading of the scene, or its first K steps, printed as ms per step for each engine, e.g.
-`build/yade-concrete -j2 -n -x scripts/profile_step.py --timing --n 10000 --strain-rate 0.585`; `--damping-frame affine`:
+`build/yade-concrete -j2 -n -x scripts/profile_step.py --timing --n 10000 --strain-rate 0.585`; `--test brazilian`: the splitting
+disc instead; `--damping-frame affine`:
 the scene with ConcreteAffineDamping, whose share of the step shows in the table; `--collide-after-bonding`: the
 collider run once more right after the scene is built, so that the loop carries no potential pairs of the bonding range.
 `--full-sweep` with it: that run gives every bound the
@@ -25,10 +27,11 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "py"))
-from yade_concrete.params import BODY_ORDERS, DAMPING_FRAMES, POTENTIAL_PAIRS  # noqa: E402
+from yade_concrete.params import BODY_ORDERS, DAMPING_FRAMES, POTENTIAL_PAIRS, TESTS  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--direct", action="store_true")
+ap.add_argument("--test", default="compression", choices=TESTS, help="the scene (default compression; brazilian: the splitting disc)")
 ap.add_argument("--timing", action="store_true")
 ap.add_argument("--n", type=int, default=2000)
 ap.add_argument("--diameter", type=float, default=None, help="the specimen by its diameter instead of --n (0.15: the lab cylinder)")
@@ -46,6 +49,8 @@ ap.add_argument("--full-sweep", action="store_true",
 ap.add_argument("--interaction-order", action="store_true",
                 help="with --collide-after-bonding --full-sweep: then ConcreteInteractionOrder, the container back in its objects' "
                      "memory order, as the scenes' drop does since session 32 (without it: session 31's drop)")
+ap.add_argument("--flush-serial", action="store_true",
+                help="ConcreteForceFlush.parallel False: the buffers summed on one thread through O.forces.addForce (before session 37)")
 a = ap.parse_args(sys.argv[1:])
 if a.interaction_order and not (a.collide_after_bonding and a.full_sweep):
     ap.error("--interaction-order needs --collide-after-bonding --full-sweep (the order is restored after that run's erases)")
@@ -61,7 +66,7 @@ if a.body_order is not None:
     kw["body_order"] = a.body_order
 if a.potential_pairs is not None:
     kw["potential_pairs"] = a.potential_pairs
-p = P.resolve(test="compression", plots=False, progress=False, calibration=P.PROVISIONAL_NAME, fast_start=1.0,
+p = P.resolve(test=a.test, plots=False, progress=False, calibration=P.PROVISIONAL_NAME, fast_start=1.0,
               damping_frame=a.damping_frame, **kw)  # the paper's law, as docs/profile.md
 t = scene.LabTest(p, out=None, verbose=False)
 collider = next(e for e in O.engines if isinstance(e, wrapper.InsertionSortCollider))
@@ -72,6 +77,8 @@ if a.collide_after_bonding:
             print(f"ConcreteInteractionOrder moved {moved} of {len(O.interactions)} entries")
     else:
         collider()  # session 30's: the adaptive sweep length from zero displacement
+if a.flush_serial:
+    next(e for e in O.engines if e.label == "forceFlush").parallel = False
 if a.direct:
     O.engines = [e for e in O.engines if e.label != "forceFlush"]
 if a.timing:

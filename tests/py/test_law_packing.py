@@ -141,3 +141,20 @@ def test_prefetch_changes_nothing(distance):
     O.run(300, True)
     assert state() == ref
     assert counters(law) == cref
+
+
+def test_parallel_flush_changes_nothing_with_one_loop_thread():
+    """ConcreteForceFlush sums the law's per-thread buffers on every thread straight into O.forces (parallel, the
+    default) or on one through O.forces.addForce: with the loop on one thread the sums are the same additions, so the
+    breaking block's run is the same to the last bit."""
+    from yade.wrapper import ConcreteForceFlush
+
+    runs = []
+    for parallel in (False, True):
+        O.reset()
+        law = block()
+        O.engines = O.engines[:3] + [ConcreteForceFlush(law=law, parallel=parallel)] + O.engines[3:]
+        O.run(300, True)
+        runs.append((state(), counters(law)))
+    assert runs[0][1][0] > 0  # bonds broke on the way
+    assert runs[1] == runs[0]

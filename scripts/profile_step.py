@@ -8,6 +8,7 @@ The C25 compression scene at 2,000 spheres (`--n N`: others; the main job's law 
 bonding; the instruction count of those steps against N is docs/profile.md's session-7 table.
 `--direct`: without the scene's ConcreteForceFlush, so that the law adds every contact force to O.forces itself;
 `--flush-serial`: with it, but summing its buffers on one thread (ConcreteForceFlush.parallel False, before session 37).
+`--timing --chunks K`: also each K steps' time per step, with the collider's runs and the interactions so far.
 
 `--timing [--n N] [--strain-rate R] [--steps K]` instead: YADE's own engine timers (O.timingEnabled, wall clock)
 over the whole loading of the scene, or its first K steps, printed as ms per step for each engine, e.g.
@@ -49,9 +50,13 @@ ap.add_argument("--full-sweep", action="store_true",
 ap.add_argument("--interaction-order", action="store_true",
                 help="with --collide-after-bonding --full-sweep: then ConcreteInteractionOrder, the container back in its objects' "
                      "memory order, as the scenes' drop does since session 32 (without it: session 31's drop)")
+ap.add_argument("--chunks", type=int, default=None, metavar="K",
+                help="with --timing: also print each K steps' ms per step, the collider's runs so far and the interactions")
 ap.add_argument("--flush-serial", action="store_true",
                 help="ConcreteForceFlush.parallel False: the buffers summed on one thread through O.forces.addForce (before session 37)")
 a = ap.parse_args(sys.argv[1:])
+if a.chunks is not None and (a.chunks < 1 or not a.timing):
+    ap.error("--chunks K needs --timing and K >= 1")
 if a.interaction_order and not (a.collide_after_bonding and a.full_sweep):
     ap.error("--interaction-order needs --collide-after-bonding --full-sweep (the order is restored after that run's erases)")
 if "yade" not in sys.modules:
@@ -88,7 +93,17 @@ if a.timing:
     for e in O.engines:
         e.execTime = 0
     i0, t0, entries0 = O.iter, time.time(), len(O.interactions)
-    scene.run(t, max_steps=a.steps)
+    if a.chunks:  # the same run, timed in chunks of K steps: how the step's cost moves along the loading
+        end = None if a.steps is None else i0 + a.steps
+        while not t.finished and (end is None or O.iter < end):
+            c0, k0 = time.time(), O.iter
+            O.run(a.chunks if end is None else min(a.chunks, end - O.iter), True)
+            print(f"CHUNK steps {k0 - i0}-{O.iter - i0}: {1e3 * (time.time() - c0) / max(O.iter - k0, 1):.2f} ms per step; collider runs "
+                  f"{collider.numAction}, interactions {len(O.interactions)} ({O.interactions.countReal()} real)", flush=True)
+        if not t.finished:
+            t.finish(f"max_steps {a.steps} reached")
+    else:
+        scene.run(t, max_steps=a.steps)
     steps, wall = O.iter - i0, time.time() - t0
     ms = {e.label or e.__class__.__name__: e.execTime * 1e-6 / steps for e in O.engines}
     print(f"TIMING n {len(t.ids)} spheres ({t.body_order} order, potential pairs {t.potential_pairs}), {steps} steps, {wall:.1f} s wall = {1e3 * wall / steps:.2f} ms per step; "

@@ -20,11 +20,12 @@
 
 namespace yade {
 
-YADE_PLUGIN((ConcreteMat)(ConcretePhys)(Ip2_ConcreteMat_ConcreteMat_ConcretePhys)(ConcreteConfinement)(Law2_ScGeom_ConcretePhys_Concrete)(ConcreteForceFlush)(ConcreteAffineDamping)(ConcreteRunningDamping)(ConcreteInteractionOrder));
+YADE_PLUGIN((ConcreteMat)(ConcretePhys)(Ip2_ConcreteMat_ConcreteMat_ConcretePhys)(ConcreteConfinement)(Law2_ScGeom_ConcretePhys_Concrete)(ConcreteForceFlush)(ConcreteAffineDamping)(ConcreteRunningDamping)(ConcreteInteractionOrder)(ConcreteNewtonIntegrator));
 CREATE_LOGGER(Ip2_ConcreteMat_ConcreteMat_ConcretePhys);
 CREATE_LOGGER(Law2_ScGeom_ConcretePhys_Concrete);
 CREATE_LOGGER(ConcreteAffineDamping);
 CREATE_LOGGER(ConcreteRunningDamping);
+CREATE_LOGGER(ConcreteNewtonIntegrator);
 
 namespace {
 	const char* badValue(const ConcreteMat& m)
@@ -536,28 +537,37 @@ namespace {
 	// eq. (9) on one body's velocity and spin fluctuation (vf, wf): adds the damping's change of its force and torque
 	// to the synced container, one body per call (race-free across bodies); returns the step's dissipated energy
 	// (0 without trackEnergy)
+	// eq. (9)'s change (df, dm) of the force and torque (f, m) acting on one body with velocity and spin fluctuation (vf, wf)
+	inline void dampingChange(const Body& b, Real dt, Real damping, const Vector3r& f, const Vector3r& m, const Vector3r& vf, const Vector3r& wf, Vector3r& df, Vector3r& dm)
+	{
+		const State& st = *b.state;
+		for (int k = 0; k < 3; k++) {
+			df[k] = yade_concrete::dampingIncrement(f[k], vf[k], damping, Real(0.5) * dt / st.mass);
+			dm[k] = yade_concrete::dampingIncrement(m[k], wf[k], damping, b.isAspherical() || st.inertia[k] <= 0 ? Real(0) : Real(0.5) * dt / st.inertia[k]);
+		}
+	}
+
+	// a body's velocity and spin fluctuation about ConcreteAffineDamping's fitted field
+	inline Vector3r affineVelFluct(const ConcreteAffineDamping& d, const State& st) { return st.vel - d.meanVel - d.velGrad * (st.pos - d.center); }
+	inline Vector3r affineSpinFluct(const ConcreteAffineDamping& d, const State& st) { return st.angVel - d.spin; }
+
 	inline Real dampFluctuation(Scene* scene, const shared_ptr<Body>& b, const Vector3r& vf, const Vector3r& wf, Real damping)
 	{
 		const State&     st = *b->state;
 		const Body::id_t id = b->getId();
-		const Real       dt = scene->dt;
 		Vector3r         f = scene->forces.getForce(id), m = scene->forces.getTorque(id);
 		if (b->isClump()) b->shape->cast<Clump>().addForceTorqueFromMembers(&st, scene, f, m);
 		Vector3r df, dm;
-		for (int k = 0; k < 3; k++) {
-			df[k] = yade_concrete::dampingIncrement(f[k], vf[k], damping, Real(0.5) * dt / st.mass);
-			dm[k] = yade_concrete::dampingIncrement(m[k], wf[k], damping, b->isAspherical() || st.inertia[k] <= 0 ? Real(0) : Real(0.5) * dt / st.inertia[k]);
-		}
+		dampingChange(*b, scene->dt, damping, f, m, vf, wf, df, dm);
+		const Real dt = scene->dt;
 		scene->forces.addForceUnsynced(id, df);
 		scene->forces.addTorqueUnsynced(id, dm);
 		return scene->trackEnergy ? (vf.cwiseAbs().dot(f.cwiseAbs()) + wf.cwiseAbs().dot(m.cwiseAbs())) * damping * dt : Real(0);
 	}
 }
 
-void ConcreteAffineDamping::action()
+bool ConcreteAffineDamping::fit()
 {
-	checkDampingEngine(scene, "ConcreteAffineDamping", damping);
-	scene->forces.sync();
 	const BodyContainer& bodies  = *scene->bodies;
 	const long           n       = long(bodies.size());
 	const int            threads = maxThreads();
@@ -593,7 +603,7 @@ void ConcreteAffineDamping::action()
 		t.mxx += s.mxx;
 		t.mvx += s.mvx;
 	}
-	if (t.mass <= 0) return; // nothing to damp
+	if (t.mass <= 0) return false; // nothing to damp
 	const Vector3r xc = t.mx / t.mass, v0 = t.mv / t.mass;
 	const Matrix3r S = t.mxx - t.mass * xc * xc.transpose(), B = t.mvx - t.mass * v0 * xc.transpose();
 	// G = B S^-1 in the least-squares sense: S is singular for bodies on a plane or a line (G is then the
@@ -609,15 +619,37 @@ void ConcreteAffineDamping::action()
 	}
 	velGrad = G;
 	meanVel = v0;
-	const Vector3r spin(0.5 * (G(2, 1) - G(1, 2)), 0.5 * (G(0, 2) - G(2, 0)), 0.5 * (G(1, 0) - G(0, 1))); // the field's rotation
-	const bool     energy = scene->trackEnergy;
-	const Vector3r c      = ref + xc;
+	spin    = Vector3r(0.5 * (G(2, 1) - G(1, 2)), 0.5 * (G(0, 2) - G(2, 0)), 0.5 * (G(1, 0) - G(0, 1))); // the field's rotation
+	center  = ref + xc;
+	return true;
+}
+
+void ConcreteAffineDamping::action()
+{
+	checkDampingEngine(scene, "ConcreteAffineDamping", damping);
+	scene->forces.sync();
+	handedOver = -1;
+	if (!fit()) return; // nothing to damp
+	// a live ConcreteNewtonIntegrator after this engine that names it, and takes this step through its own pass, applies
+	// the damping (one before it would integrate before the fit: this engine applies it then)
+	bool after = false;
+	for (const auto& e : scene->engines) {
+		if (e.get() == this) after = true;
+		const ConcreteNewtonIntegrator* newton = dynamic_cast<const ConcreteNewtonIntegrator*>(e.get());
+		if (after && newton && !newton->dead && newton->affineDamping.get() == this && ConcreteNewtonIntegrator::ownPass(scene)) {
+			handedOver = scene->iter;
+			return;
+		}
+	}
+	const BodyContainer& bodies = *scene->bodies;
+	const long           n      = long(bodies.size());
+	const bool           energy = scene->trackEnergy;
 #pragma omp parallel for schedule(static)
 	for (long i = 0; i < n; i++) {
 		const shared_ptr<Body>& b = bodies[i];
 		if (!dampedBody(b)) continue;
 		const State&   st = *b->state;
-		const Real     e  = dampFluctuation(scene, b, st.vel - v0 - G * (st.pos - c), st.angVel - spin, damping);
+		const Real     e  = dampFluctuation(scene, b, affineVelFluct(*this, st), affineSpinFluct(*this, st), damping);
 		if (energy) sums[threadNum()].dissipated += e;
 	}
 	if (energy) {
@@ -626,6 +658,225 @@ void ConcreteAffineDamping::action()
 			e += s.dissipated;
 		scene->energy->add(e, "nonviscDamp", nonviscDampIx, false);
 	}
+}
+
+// NewtonIntegrator's step for aperiodic scenes without energy tracking, its per-body arithmetic unchanged
+// (pkg/dem/NewtonIntegrator.cpp of YADE 2023.02a), with the displacement flags' maxima kept per thread
+namespace {
+	// the collider's flag of one body (NewtonIntegrator::saveMaximaDisplacement): 0 without a bound (not counted), 0.5
+	// inside its sweep length, 2 beyond it
+	inline Real displacementFlag(const Body& b)
+	{
+		if (!b.bound) return 0;
+		const Vector3r disp    = b.state->pos - b.bound->refPos;
+		const Real     maxDisp = math::max(math::abs(disp[0]), math::max(math::abs(disp[1]), math::abs(disp[2])));
+		return (!maxDisp || maxDisp < b.bound->sweepLength) ? Real(0.5) : Real(2);
+	}
+	// what Clump::moveMembers calls for each member: its flag into this thread's maximum
+	struct FlagMax {
+		Real value = 0;
+		void saveMaximaDisplacement(const shared_ptr<Body>& b) { value = math::max(value, displacementFlag(*b)); }
+	};
+	inline Vector3r accelWithGravity(const Vector3r& f, Real mass, int blocked, const Vector3r& g)
+	{
+		if (blocked == 0) return (f / mass + g);
+		Vector3r ret(Vector3r::Zero());
+		for (int i = 0; i < 3; i++)
+			if (!(blocked & State::axisDOF(i, false))) ret[i] += f[i] / mass + g[i];
+		return ret;
+	}
+	inline Vector3r accelWithoutGravity(const Vector3r& f, Real mass, int blocked)
+	{
+		if (blocked == 0) return (f / mass);
+		Vector3r ret(Vector3r::Zero());
+		for (int i = 0; i < 3; i++)
+			if (!(blocked & State::axisDOF(i, false))) ret[i] += f[i] / mass;
+		return ret;
+	}
+	inline Vector3r unblockedGravity(int blocked, const Vector3r& g)
+	{
+		if (blocked == 0) return (g);
+		Vector3r ret(Vector3r::Zero());
+		for (int i = 0; i < 3; i++)
+			if (!(blocked & State::axisDOF(i, false))) ret[i] = g[i];
+		return ret;
+	}
+	inline Vector3r angAccel(const Vector3r& torque, const Vector3r& inertia, int blocked)
+	{
+		if (blocked == 0) return torque.cwiseQuotient(inertia);
+		Vector3r ret(Vector3r::Zero());
+		for (int i = 0; i < 3; i++)
+			if (!(blocked & State::axisDOF(i, true))) ret[i] += torque[i] / inertia[i];
+		return ret;
+	}
+	// NewtonIntegrator's damping of the absolute velocity: second order on accelerations, first order on a torque
+	inline void damp2nd(Real damping, Real dt, const Vector3r& vel, Vector3r& accel)
+	{
+		for (int i = 0; i < 3; i++)
+			accel[i] *= 1 - damping * math::sign(accel[i] * (vel[i] + 0.5 * dt * accel[i]));
+	}
+	inline void damp1st(Real damping, Vector3r& force, const Vector3r& vel)
+	{
+		for (int i = 0; i < 3; i++)
+			force[i] *= 1 - damping * math::sign(force[i] * vel[i]);
+	}
+	inline void sphericalRotate(State* state, Real dt)
+	{
+		const Real angle2 = state->angVel.squaredNorm();
+		if (angle2 != 0) {
+			const Real  angle = sqrt(angle2);
+			Quaternionr q(AngleAxisr(angle * dt, state->angVel / angle));
+			state->ori = q * state->ori;
+		}
+		state->ori.normalize();
+	}
+	inline Quaternionr dotQ(const Vector3r& angVel, const Quaternionr& Q)
+	{
+		Quaternionr d;
+		d.w() = (-Q.x() * angVel[0] - Q.y() * angVel[1] - Q.z() * angVel[2]) / 2;
+		d.x() = (Q.w() * angVel[0] - Q.z() * angVel[1] + Q.y() * angVel[2]) / 2;
+		d.y() = (Q.z() * angVel[0] + Q.w() * angVel[1] - Q.x() * angVel[2]) / 2;
+		d.z() = (-Q.y() * angVel[0] + Q.x() * angVel[1] + Q.w() * angVel[2]) / 2;
+		return d;
+	}
+	// [Allen1989]'s integrator of an aspherical body's rotation (NewtonIntegrator::leapfrogAsphericalRotate)
+	inline void asphericalRotate(State* state, Real dt, const Vector3r& M, bool densityScaling)
+	{
+		const Matrix3r A     = state->ori.conjugate().toRotationMatrix();
+		const Vector3r l_n   = state->angMom + dt / 2. * M;
+		const Vector3r l_b_n = A * l_n;
+		Vector3r       angVel_b_n = l_b_n.cwiseQuotient(state->inertia);
+		if (densityScaling) angVel_b_n *= state->densityScaling;
+		const Quaternionr dotQ_n = dotQ(angVel_b_n, state->ori);
+		const Quaternionr Q_half = Quaternionr(state->ori.coeffs() + dt / 2. * dotQ_n.coeffs());
+		state->angMom += dt * M;
+		const Vector3r l_b_half      = A * state->angMom;
+		Vector3r       angVel_b_half = l_b_half.cwiseQuotient(state->inertia);
+		if (densityScaling) angVel_b_half *= state->densityScaling;
+		const Quaternionr dotQ_half = dotQ(angVel_b_half, Q_half);
+		state->ori                  = Quaternionr(state->ori.coeffs() + dt * dotQ_half.coeffs());
+		state->angVel               = state->ori * angVel_b_half;
+		state->ori.normalize();
+	}
+}
+
+bool ConcreteNewtonIntegrator::ownPass(const Scene* s) { return !s->isPeriodic && !s->trackEnergy && !s->bodies->useRedirection; }
+
+template <bool Absolute, bool Affine> void ConcreteNewtonIntegrator::integrate(const ConcreteAffineDamping* affine)
+{
+	const Real           dt     = scene->dt;
+	const BodyContainer& bodies = *scene->bodies;
+	const long           n      = long(bodies.size());
+	const int            threads = maxThreads();
+	if (threadMax.size() != size_t(threads)) threadMax.resize(threads);
+	for (auto& t : threadMax)
+		t.value = 0; // a thread that gets no body keeps 0
+	ForceContainer& forces = scene->forces;
+#pragma omp parallel
+	{
+		FlagMax flags; // this thread's, in a register
+#pragma omp for schedule(static)
+		for (long i = 0; i < n; i++) {
+			const shared_ptr<Body>& b = bodies[i];
+			if (!b || b->isClumpMember()) continue;
+			if ((mask > 0) and not b->maskCompatible(mask)) continue;
+#ifdef YADE_MPI
+			if (scene->subdomain != b->subdomain or (b->getIsSubdomain() or b->getIsFluidDomainBbox())) continue;
+#endif
+			State*           state = b->state.get();
+			const Body::id_t id    = b->getId();
+			Vector3r         f, m;
+			if (b->isClump()) { // as ConcreteAffineDamping then NewtonIntegrator do it, through the container
+				if (Affine && dampedBody(b)) {
+					Vector3r fa = forces.getForce(id), ma = forces.getTorque(id), df, dm;
+					b->shape->cast<Clump>().addForceTorqueFromMembers(state, scene, fa, ma);
+					dampingChange(*b, dt, affine->damping, fa, ma, affineVelFluct(*affine, *state), affineSpinFluct(*affine, *state), df, dm);
+					forces.addForceUnsynced(id, df);
+					forces.addTorqueUnsynced(id, dm);
+				}
+				f = m = Vector3r::Zero();
+				b->shape->cast<Clump>().addForceTorqueFromMembers(state, scene, f, m);
+				forces.addTorqueUnsynced(id, m);
+				forces.addForceUnsynced(id, f);
+				f = forces.getForce(id);
+				m = forces.getTorque(id);
+			} else {
+				f = forces.getForce(id);
+				m = forces.getTorque(id);
+				if (Affine && dampedBody(b)) { // the change ConcreteAffineDamping would have added to O.forces
+					Vector3r df, dm;
+					dampingChange(*b, dt, affine->damping, f, m, affineVelFluct(*affine, *state), affineSpinFluct(*affine, *state), df, dm);
+					f += df;
+					m += dm;
+				}
+			}
+			const Vector3r& fluctVel = state->vel; // aperiodic: the absolute velocity
+			const bool useAspherical = (exactAsphericalRot && b->isAspherical() && ((state->blockedDOFs & State::DOF_RXRYRZ) == State::DOF_NONE));
+			if (state->blockedDOFs != State::DOF_ALL) {
+				Vector3r linAccel;
+				if (dampGravity) {
+					linAccel = accelWithGravity(f, state->mass, state->blockedDOFs, gravity);
+					if (densityScaling) linAccel *= state->densityScaling;
+					if (Absolute && state->isDamped) damp2nd(damping, dt, fluctVel, linAccel);
+				} else {
+					linAccel = accelWithoutGravity(f, state->mass, state->blockedDOFs);
+					if (Absolute && state->isDamped) damp2nd(damping, dt, fluctVel, linAccel);
+					linAccel += unblockedGravity(state->blockedDOFs, gravity);
+					if (densityScaling) linAccel *= state->densityScaling;
+				}
+				state->vel += dt * linAccel;
+				if (!useAspherical) {
+					Vector3r a = angAccel(m, state->inertia, state->blockedDOFs);
+					if (densityScaling) a *= state->densityScaling;
+					if (Absolute && state->isDamped) damp2nd(damping, dt, state->angVel, a);
+					state->angVel += dt * a;
+				} else {
+					for (int k = 0; k < 3; k++)
+						if (state->blockedDOFs & State::axisDOF(k, true)) m[k] = 0;
+					if (Absolute && state->isDamped) damp1st(damping, m, state->angVel);
+				}
+			}
+			state->pos += state->vel * dt;
+			if (!useAspherical) sphericalRotate(state, dt);
+			else
+				asphericalRotate(state, dt, m, densityScaling);
+			flags.value = math::max(flags.value, displacementFlag(*b));
+			if (b->isClump()) Clump::moveMembers(b, scene, &flags);
+		}
+		threadMax[threadNum()].value = flags.value;
+	}
+	maxVelocitySq = 0;
+	for (const auto& t : threadMax)
+		maxVelocitySq = math::max(maxVelocitySq, t.value);
+}
+
+void ConcreteNewtonIntegrator::action()
+{
+	if (!ownPass(scene)) { // periodic cells, energy tracking, MPI's redirected bodies: NewtonIntegrator's own step
+		yadeSteps++;
+		NewtonIntegrator::action();
+		return;
+	}
+	ownSteps++;
+	scene->forces.sync();
+	if (warnNoForceReset && scene->forces.lastReset < scene->iter)
+		LOG_WARN("O.forces last reset in step " << scene->forces.lastReset << ", while the current step is " << scene->iter
+		                                        << ". Did you forget to include ForceResetter in O.engines?");
+	// a user's change of the cell's velocity gradient takes effect here, as in NewtonIntegrator
+	if (scene->cell->velGradChanged || scene->cell->nextVelGrad != Matrix3r::Zero()) {
+		scene->cell->velGrad        = scene->cell->nextVelGrad;
+		scene->cell->velGradChanged = 0;
+		scene->cell->nextVelGrad    = Matrix3r::Zero();
+	}
+	const ConcreteAffineDamping* affine = affineDamping && affineDamping->handedOver == scene->iter ? affineDamping.get() : nullptr;
+	const bool                   absolute = damping != 0;
+	if (affine && absolute) integrate<true, true>(affine);
+	else if (affine)
+		integrate<false, true>(affine);
+	else if (absolute)
+		integrate<true, false>(nullptr);
+	else
+		integrate<false, false>(nullptr);
 }
 
 void ConcreteRunningDamping::action()

@@ -9,6 +9,7 @@
 #include <core/GlobalEngine.hpp>
 #include <pkg/common/ElastMat.hpp>
 #include <pkg/dem/FrictPhys.hpp>
+#include <pkg/dem/NewtonIntegrator.hpp>
 #include <pkg/dem/ScGeom.hpp>
 
 namespace yade {
@@ -227,6 +228,11 @@ public:
 		char     pad[64]; // keeps two threads' sums off one cache line
 	};
 	std::vector<FitSums> sums;
+	// the step's fit, handed to a ConcreteNewtonIntegrator that applies the damping in its own pass over the bodies
+	// (ConcreteNewtonIntegrator.affineDamping): the fluctuation is v - meanVel - velGrad (x - center), w - spin
+	Vector3r center = Vector3r::Zero(), spin = Vector3r::Zero();
+	// the fit of the bodies' velocities (velGrad, meanVel, center, spin); false if no body is damped
+	bool fit();
 	DECLARE_LOGGER;
 	YADE_CLASS_BASE_DOC_ATTRS(ConcreteAffineDamping, GlobalEngine,
 		"Cundall's non-viscous damping, eq. (9) of [MaarifGaoLi]_ ($F-\\alpha\\,\\mathrm{sgn}(v)|F|$ per component), applied to "
@@ -243,15 +249,53 @@ public:
 		":yref:`NewtonIntegrator` (first order for the torque of an aspherical body). Place it right before "
 		":yref:`NewtonIntegrator`, whose own :yref:`damping<NewtonIntegrator.damping>` must then be 0 (the engine stops the "
 		"run otherwise: the two would damp twice). Gravity is not damped. With ``O.trackEnergy`` it adds ``nonviscDamp`` to "
-		"``O.energy``, as NewtonIntegrator does.",
+		"``O.energy``, as NewtonIntegrator does. When a :yref:`ConcreteNewtonIntegrator` names this engine as its "
+		":yref:`affineDamping<ConcreteNewtonIntegrator.affineDamping>`, this engine only fits the field and the integrator "
+		"applies the damping in its own pass over the bodies (the same forces, bit for bit; ``O.forces`` then holds the "
+		"undamped forces, as with NewtonIntegrator's own damping).",
 		((Real, damping, 0.4, , "$\\alpha$ of eq. (9), in [0, 1)."))
 		((Matrix3r, velGrad, Matrix3r::Zero(), Attr::readonly, "$G$ of the last step's fit [1/s]."))
 		((Vector3r, meanVel, Vector3r::Zero(), Attr::readonly, "$v_0$ of the last step's fit: the damped bodies' centre-of-mass velocity [m/s]."))
+		((long, handedOver, -1, (Attr::readonly | Attr::noSave), "The last step whose damping a :yref:`ConcreteNewtonIntegrator` applied (this engine only fitted the field); -1 when this engine applied the last step's itself."))
 		((int, nonviscDampIx, -1, (Attr::hidden | Attr::noSave), "Index in O.energy"))
 	);
 	// clang-format on
 };
 REGISTER_SERIALIZABLE(ConcreteAffineDamping);
+
+// clang-format off
+class ConcreteNewtonIntegrator : public NewtonIntegrator {
+public:
+	void action() override;
+	// per-thread maxima of the bodies' displacement flags (scratch, reused every step), off one cache line
+	struct ThreadMax {
+		Real value = 0;
+		char pad[64];
+	};
+	std::vector<ThreadMax> threadMax;
+	// the moving, integrating pass (Absolute: NewtonIntegrator.damping != 0; affine: the handed-over damping, or null)
+	template <bool Absolute, bool Affine> void integrate(const ConcreteAffineDamping* affine);
+	// whether a step of scene s goes through the own pass (else through NewtonIntegrator::action)
+	static bool ownPass(const Scene* s);
+	DECLARE_LOGGER;
+	YADE_CLASS_BASE_DOC_ATTRS(ConcreteNewtonIntegrator, NewtonIntegrator,
+		":yref:`NewtonIntegrator` with the bodies' maxima kept per thread (yade-concrete plugin): the same leap-frog "
+		"integration, the same damping, the same collider flags, bit for bit, in aperiodic scenes without "
+		"``O.trackEnergy`` (the others go through NewtonIntegrator's own step). YADE 2023.02a's NewtonIntegrator writes "
+		"each body's displacement flag to ``threadMaxVelocitySq[thread]``, a vector whose two entries share one cache line, "
+		"so that at -j2 every body pays for that line moving between the cores (false sharing, yade-concrete's "
+		"bench/README.md, session 38); here each thread keeps its maximum on a line of its own. With "
+		":yref:`affineDamping<ConcreteNewtonIntegrator.affineDamping>` it also applies that engine's damping in the same "
+		"pass, instead of that engine's own second pass over the bodies and ``O.forces``. Clumps, "
+		":yref:`blockedDOFs<State.blockedDOFs>`, :yref:`mask<NewtonIntegrator.mask>`, gravity and density scaling as in "
+		"NewtonIntegrator. The collider finds it as its NewtonIntegrator.",
+		((shared_ptr<ConcreteAffineDamping>, affineDamping, , , "The :yref:`ConcreteAffineDamping` right before this engine, whose damping this engine applies in its pass over the bodies (that engine then only fits the velocity field); None: that engine, if any, applies it itself."))
+		((long, ownSteps, 0, Attr::readonly, "Steps integrated by this engine's own pass."))
+		((long, yadeSteps, 0, Attr::readonly, "Steps handed to NewtonIntegrator's own (periodic cells, ``O.trackEnergy``)."))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(ConcreteNewtonIntegrator);
 
 // clang-format off
 class ConcreteRunningDamping : public GlobalEngine {

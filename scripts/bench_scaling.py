@@ -30,7 +30,8 @@ ConcreteAffineDamping) and takes `measured` / `fitted` rates from that study's q
 takes the rates from that alpha's study (quasi_static[_affine]_dampingA.json, `--quasi-static --damping A`).
 `--body-orders auto,packing` runs each size and thread count in each Params.body_order (alternating), with rows and
 exponents for each (bench/README.md, session 30); `--potential-pairs keep,drop` the same for Params.potential_pairs
-(session 31), and with both lists every combination of the two.
+(session 31), `--integrators concrete,yade` for Params.integrator (session 38), and with several lists every
+combination.
 The run's own `wall_s` (summary.json: the loading, without building the packing) is taken, its median over the
 repeats, and the exponent is the least-squares slope of log(wall) on log(particles); the same for steps and for
 the time per step. The JSON is written after every run ("complete": false until the last one), so a stopped
@@ -126,7 +127,7 @@ def merged_rates(paths, key="rate"):
 
 
 def run(n, threads, strain_rate, seed, fast_start=1.0, frame="absolute", damping=None, rate_source=None, body_order=None, potential_pairs=None,
-        test="compression"):
+        test="compression", integrator=None):
     with tempfile.TemporaryDirectory(prefix="bench-scaling-") as d:
         out = os.path.join(d, "run")
         script = "compression.py" if test == "compression" else "brazilian.py"
@@ -135,18 +136,21 @@ def run(n, threads, strain_rate, seed, fast_start=1.0, frame="absolute", damping
                "--fast-start", str(fast_start), "--damping-frame", frame, "--no-plots",
                "--out", out] + ([] if damping is None else ["--damping", str(damping)]) + ([] if body_order is None else ["--body-order", body_order])
         cmd += [] if potential_pairs is None else ["--potential-pairs", potential_pairs]
+        cmd += [] if integrator is None else ["--integrator", integrator]
         s = run_summary(cmd, out, REPO)
     return {k: s[k] for k in ("n_particles", "steps", "wall_s", KEYS[test][0])} | dict(n=n, threads=threads, strain_rate=strain_rate, fast_start=fast_start,
                                                                            fast_start_until=s.get("fast_start_until"), damping_frame=frame, damping=damping,
                                                                            **({} if rate_source is None else {"rate_source": rate_source}),
                                                                            **({} if body_order is None else {"body_order": body_order}),
                                                                            **({} if potential_pairs is None else {"potential_pairs": potential_pairs}),
+                                                                           **({} if integrator is None else {"integrator": integrator}),
                                                                            **({} if test == "compression" else {"test": test}))
 
 
-def parse_variants(body_orders, potential_pairs):
-    """The (body_order, potential_pairs) of the runs from --body-orders and --potential-pairs (comma lists; None: the
-    scenes' own, passed as no option): every combination. A value not in params' lists, or one given twice, exits."""
+def parse_variants(body_orders, potential_pairs, integrators=None):
+    """The (body_order, potential_pairs, integrator) of the runs from --body-orders, --potential-pairs and --integrators
+    (comma lists; None: the scenes' own, passed as no option): every combination. A value not in params' lists, or one
+    given twice, exits."""
     def values(arg, flag, allowed):
         if arg is None:
             return [None]
@@ -155,7 +159,8 @@ def parse_variants(body_orders, potential_pairs):
             sys.exit(f"bench_scaling.py: error: {flag} {arg}: give distinct ones of {', '.join(allowed)}")
         return vs
 
-    return [(o, q) for o in values(body_orders, "--body-orders", P.BODY_ORDERS) for q in values(potential_pairs, "--potential-pairs", P.POTENTIAL_PAIRS)]
+    return [(o, q, i) for o in values(body_orders, "--body-orders", P.BODY_ORDERS) for q in values(potential_pairs, "--potential-pairs", P.POTENTIAL_PAIRS)
+            for i in values(integrators, "--integrators", P.INTEGRATORS)]
 
 
 def slope(xs, ys):
@@ -163,7 +168,7 @@ def slope(xs, ys):
     return float(np.polyfit(np.log(xs), np.log(ys), 1)[0])
 
 
-VARIANT_KEYS = ("body_order", "potential_pairs")  # the Params a benchmark may vary (--body-orders, --potential-pairs)
+VARIANT_KEYS = ("body_order", "potential_pairs", "integrator")  # the Params a benchmark may vary (--body-orders, --potential-pairs, --integrators)
 
 
 def variant(r):
@@ -234,6 +239,8 @@ def main():
                     "thread count run in each, alternating; rows and exponents for each); default: the scenes' own (auto)")
     ap.add_argument("--potential-pairs", default=None, help="Params.potential_pairs of the runs, a comma list (e.g. keep,drop), as "
                     "--body-orders; with both, every combination; default: the scenes' own (auto)")
+    ap.add_argument("--integrators", default=None, help="Params.integrator of the runs, a comma list (e.g. concrete,yade), as "
+                    "--body-orders; default: the scenes' own (concrete)")
     ap.add_argument("--out", default=os.path.join(REPO, "bench", "scaling.json"))
     ap.add_argument("--table-only", metavar="JSON", help="no runs: the table and exponents of a kept benchmark's runs (of the sizes in --n, "
                     "e.g. to leave out one whose rate the study capped), printed")
@@ -252,7 +259,7 @@ def main():
         return
     a.n = a.n or "1000,2000,4000,10000"
     ns, js = parse_sizes(a.n, a.test), [int(x) for x in a.threads.split(",")]
-    variants = parse_variants(a.body_orders, a.potential_pairs)
+    variants = parse_variants(a.body_orders, a.potential_pairs, a.integrators)
     if a.rates in ("measured", "fitted"):
         paths = [rates_path(a.damping_frame, a.damping, a.test)] if a.studies is None else [os.path.abspath(p) for p in a.studies.split(",")]
         q, where = merged_rates(paths, key="rate" if a.rates == "measured" else "fit_rate")
@@ -269,8 +276,8 @@ def main():
     for rep in range(a.repeats):
         for n in (ns if rep % 2 == 0 else ns[::-1]):
             for j in (js if (rep + ns.index(n)) % 2 == 0 else js[::-1]):
-                for order, pairs in (variants if (rep + ns.index(n) + js.index(j)) % 2 == 0 else variants[::-1]):
-                    r = run(n, j, rates[n], a.seed, a.fast_start, a.damping_frame, a.damping, sources[n], order, pairs, a.test)
+                for order, pairs, integrator in (variants if (rep + ns.index(n) + js.index(j)) % 2 == 0 else variants[::-1]):
+                    r = run(n, j, rates[n], a.seed, a.fast_start, a.damping_frame, a.damping, sources[n], order, pairs, a.test, integrator)
                     runs.append(r)
                     k_s = KEYS[a.test][0]
                     print(f"repeat {rep + 1}: n {n} -j{j}{' ' + variant(r) if variant(r) else ''}: {r['n_particles']} spheres, {r['steps']} steps, "

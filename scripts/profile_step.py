@@ -28,7 +28,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "py"))
-from yade_concrete.params import BODY_ORDERS, DAMPING_FRAMES, POTENTIAL_PAIRS, TESTS  # noqa: E402
+from yade_concrete.params import BODY_ORDERS, DAMPING_FRAMES, INTEGRATORS, POTENTIAL_PAIRS, TESTS  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--direct", action="store_true")
@@ -41,6 +41,7 @@ ap.add_argument("--steps", type=int, default=None)
 ap.add_argument("--damping-frame", default="absolute", choices=DAMPING_FRAMES, help="Params.damping_frame (affine: ConcreteAffineDamping's share shows)")
 ap.add_argument("--damping", type=float, default=None, help="Params.damping (alpha; default: the scene's)")
 ap.add_argument("--body-order", default=None, choices=BODY_ORDERS, help="Params.body_order (default: the scene's, auto)")
+ap.add_argument("--integrator", default=None, choices=INTEGRATORS, help="Params.integrator (default: the scene's, concrete)")
 ap.add_argument("--potential-pairs", default=None, choices=POTENTIAL_PAIRS, help="Params.potential_pairs (default: the scene's, auto)")
 ap.add_argument("--collide-after-bonding", action="store_true",
                 help="one collider run right after the scene is built: it drops the potential pairs that the bonding range's bounds found")
@@ -69,6 +70,8 @@ if a.damping is not None:
     kw["damping"] = a.damping
 if a.body_order is not None:
     kw["body_order"] = a.body_order
+if a.integrator is not None:
+    kw["integrator"] = a.integrator
 if a.potential_pairs is not None:
     kw["potential_pairs"] = a.potential_pairs
 p = P.resolve(test=a.test, plots=False, progress=False, calibration=P.PROVISIONAL_NAME, fast_start=1.0,
@@ -106,7 +109,7 @@ if a.timing:
         scene.run(t, max_steps=a.steps)
     steps, wall = O.iter - i0, time.time() - t0
     ms = {e.label or e.__class__.__name__: e.execTime * 1e-6 / steps for e in O.engines}
-    print(f"TIMING n {len(t.ids)} spheres ({t.body_order} order, potential pairs {t.potential_pairs}), {steps} steps, {wall:.1f} s wall = {1e3 * wall / steps:.2f} ms per step; "
+    print(f"TIMING n {len(t.ids)} spheres ({t.body_order} order, potential pairs {t.potential_pairs}, {type(t.newton).__name__}), {steps} steps, {wall:.1f} s wall = {1e3 * wall / steps:.2f} ms per step; "
           f"interactions in the loop at the start {entries0}, at the end {len(O.interactions)} ({O.interactions.countReal()} real); "
           f"collider runs {collider.numAction}")
     for k, v in ms.items():

@@ -243,6 +243,11 @@ DAMPING_FRAMES = ("absolute", "affine", "running")
 # (bench/tradeoff/runs), and a run on two threads sums its forces in another order each time anyway, so every run that
 # repeated bit for bit still does. Another order is the same physics, other round-off.
 BODY_ORDERS = ("auto", "packing", "sweep")
+# Params.integrator: the engine that moves the bodies. concrete: ConcreteNewtonIntegrator, NewtonIntegrator's leap-frog
+# bit for bit with each thread's collider maxima on a cache line of its own (YADE's share one line: false sharing at -j2),
+# and with damping_frame "affine" the damping applied in the same pass over the bodies; yade: YADE's NewtonIntegrator
+# (bench/README.md, session 38). The same physics, the same round-off.
+INTEGRATORS = ("concrete", "yade")
 SWEEP_ORDER_MIN_N = 30_000
 # Params.potential_pairs: the bonding step's bounds (bond_range times a sphere's radius) make potential pairs out to the
 # bond range, 60 % of InteractionLoop's entries at 10,000 spheres and more, each a geometry call per step, until the
@@ -316,6 +321,7 @@ class Params:
     fast_start_ramp: float = 2.0  # wave transits of the loaded length over which a fast start slows to strain_rate
     damping: float = 0.4  # NewtonIntegrator.damping = alpha of the paper's eq. (9)
     damping_frame: str = "absolute"  # DAMPING_FRAMES: the velocity the damping acts on (absolute: NewtonIntegrator's; affine: ConcreteAffineDamping's fluctuation; running: ConcreteRunningDamping's)
+    integrator: str = "concrete"  # INTEGRATORS: the engine that moves the bodies (concrete: ConcreteNewtonIntegrator; yade: NewtonIntegrator); the same trajectories
     damping_transits: float = 0.3  # damping_frame "running": the running mean's time scale in wave transits of the loaded length (loading.transit_time); 0.3: the smallest rate effect at 4,000 spheres without the slow rates scattering (bench/README.md, session 34)
     dt_safety: float = 0.8  # dt = dt_safety * stable_fraction(bond_range) * PWaveTimeStep (scene.py)
     platen_young: float = 200e9
@@ -628,6 +634,8 @@ def _validate(p):
     _positive(p, ["clump_overlap"], allow_zero=True)
     if p.potential_pairs not in POTENTIAL_PAIRS:
         raise ParamError(f"potential_pairs ({cli_flag('potential_pairs')}) must be one of {', '.join(POTENTIAL_PAIRS)}, got {p.potential_pairs!r}")
+    if p.integrator not in INTEGRATORS:
+        raise ParamError(f"integrator ({cli_flag('integrator')}) must be one of {', '.join(INTEGRATORS)}, got {p.integrator!r}")
     if p.body_order not in BODY_ORDERS:
         raise ParamError(f"body_order ({cli_flag('body_order')}) must be one of {', '.join(BODY_ORDERS)}, got {p.body_order!r}")
     if p.body_order == "sweep" and p.clump is not None:

@@ -41,19 +41,25 @@ def tick():
 
 
 def newton_engines(p, transit):
-    """NewtonIntegrator and the engines that go right before it: Cundall's damping (eq. 9) of the absolute velocity
+    """The integrator and the engines that go right before it: Cundall's damping (eq. 9) of the absolute velocity
     (NewtonIntegrator.damping, YADE's own) or, with damping_frame "affine", of its fluctuation about the specimen's
     best-fit affine velocity field (ConcreteAffineDamping), with "running" about each body's running-mean velocity over
-    p.damping_transits x transit seconds (ConcreteRunningDamping; NewtonIntegrator.damping 0 with either). transit: the
-    specimen's wave transit time (loading.transit_time). Returns (newton, [engines])."""
+    p.damping_transits x transit seconds (ConcreteRunningDamping; NewtonIntegrator.damping 0 with either). The
+    integrator is p.integrator's: ConcreteNewtonIntegrator (which then applies the affine damping in its own pass) or
+    YADE's NewtonIntegrator. transit: the specimen's wave transit time (loading.transit_time). Returns (newton, [engines])."""
     from yade import wrapper as w
 
+    def integrator(damping, affine=None):
+        if p.integrator == "yade":
+            return w.NewtonIntegrator(damping=damping, label="newton")
+        return w.ConcreteNewtonIntegrator(damping=damping, label="newton", **({} if affine is None else {"affineDamping": affine}))
+
     if p.damping_frame == "affine":
-        return w.NewtonIntegrator(damping=0.0, label="newton"), [w.ConcreteAffineDamping(damping=p.damping, label="affineDamping")]
+        d = w.ConcreteAffineDamping(damping=p.damping, label="affineDamping")
+        return integrator(0.0, d), [d]
     if p.damping_frame == "running":
-        return w.NewtonIntegrator(damping=0.0, label="newton"), [
-            w.ConcreteRunningDamping(damping=p.damping, timeScale=p.damping_transits * transit, label="runningDamping")]
-    return w.NewtonIntegrator(damping=p.damping, label="newton"), []
+        return integrator(0.0), [w.ConcreteRunningDamping(damping=p.damping, timeScale=p.damping_transits * transit, label="runningDamping")]
+    return integrator(p.damping), []
 
 
 def concrete_functors(p):

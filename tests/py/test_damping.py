@@ -130,9 +130,10 @@ def test_the_scene_damps_the_fluctuation_in_place_of_newton():
 
     t = scene.build(test="compression", n=300, seed=1, calibration=P.PROVISIONAL_NAME, damping_frame="affine", verbose=False)
     names = [type(e).__name__ for e in O.engines]
-    k = names.index("NewtonIntegrator")
+    k = names.index("ConcreteNewtonIntegrator")
     assert names[k - 1] == "ConcreteAffineDamping" and names[k - 2] == "ConcreteForceFlush"
     assert O.engines[k].damping == 0 and O.engines[k - 1].damping == t.p.damping == 0.4
+    assert O.engines[k].affineDamping.label == O.engines[k - 1].label == "affineDamping"  # the integrator applies the damping in its pass
     O.run(200, True)
     # the platens close along z: the fit finds the compression (negative G_zz) and a lateral expansion
     G = O.engines[k - 1].velGrad

@@ -279,16 +279,17 @@ public:
 	static bool ownPass(const Scene* s);
 	DECLARE_LOGGER;
 	YADE_CLASS_BASE_DOC_ATTRS(ConcreteNewtonIntegrator, NewtonIntegrator,
-		":yref:`NewtonIntegrator` with the bodies' maxima kept per thread (yade-concrete plugin): the same leap-frog "
-		"integration, the same damping, the same collider flags, bit for bit, in aperiodic scenes without "
-		"``O.trackEnergy`` (the others go through NewtonIntegrator's own step). YADE 2023.02a's NewtonIntegrator writes "
-		"each body's displacement flag to ``threadMaxVelocitySq[thread]``, a vector whose two entries share one cache line, "
-		"so that at -j2 every body pays for that line moving between the cores (false sharing, yade-concrete's "
-		"bench/README.md, session 38); here each thread keeps its maximum on a line of its own. With "
-		":yref:`affineDamping<ConcreteNewtonIntegrator.affineDamping>` it also applies that engine's damping in the same "
-		"pass, instead of that engine's own second pass over the bodies and ``O.forces``. Clumps, "
-		":yref:`blockedDOFs<State.blockedDOFs>`, :yref:`mask<NewtonIntegrator.mask>`, gravity and density scaling as in "
-		"NewtonIntegrator. The collider finds it as its NewtonIntegrator.",
+		":yref:`NewtonIntegrator`'s step, bit for bit, with a :yref:`ConcreteAffineDamping` applied in the same pass over the "
+		"bodies (yade-concrete plugin). With :yref:`affineDamping<ConcreteNewtonIntegrator.affineDamping>` set to the "
+		"ConcreteAffineDamping right before it, that engine only fits the velocity field and this one damps each body's "
+		"fluctuation as it integrates it, instead of that engine's own second pass over the bodies and ``O.forces``: the "
+		"damping and the integration took 0.66x their time at 50,000 spheres and 0.74-0.79x at 10,000-20,000, the step "
+		"0.90-0.97x (yade-concrete's bench/README.md, session 38). The same leap-frog, damping, :yref:`blockedDOFs<State.blockedDOFs>`, "
+		"clumps, :yref:`mask<NewtonIntegrator.mask>`, gravity, density scaling and collider flags as NewtonIntegrator, "
+		"in aperiodic scenes without ``O.trackEnergy``; periodic cells, energy tracking and MPI's redirected bodies go "
+		"through NewtonIntegrator's own step. Each thread keeps its collider maximum on a cache line of its own (YADE "
+		"2023.02a's threads write theirs to one line, once per body); without the affine damping that alone measured "
+		"0.99-1.07x NewtonIntegrator's time, no gain. The collider finds it as its NewtonIntegrator.",
 		((shared_ptr<ConcreteAffineDamping>, affineDamping, , , "The :yref:`ConcreteAffineDamping` right before this engine, whose damping this engine applies in its pass over the bodies (that engine then only fits the velocity field); None: that engine, if any, applies it itself."))
 		((long, ownSteps, 0, Attr::readonly, "Steps integrated by this engine's own pass."))
 		((long, yadeSteps, 0, Attr::readonly, "Steps handed to NewtonIntegrator's own (periodic cells, ``O.trackEnergy``)."))

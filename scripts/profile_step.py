@@ -53,11 +53,17 @@ ap.add_argument("--interaction-order", action="store_true",
                      "memory order, as the scenes' drop does since session 32 (without it: session 31's drop)")
 ap.add_argument("--chunks", type=int, default=None, metavar="K",
                 help="with --timing: also print each K steps' ms per step, the collider's runs so far and the interactions")
+ap.add_argument("--ab-integrators", type=int, default=None, metavar="K",
+                help="with --timing: the same run with YADE's NewtonIntegrator and ConcreteNewtonIntegrator taking turns every K steps "
+                     "(A B B A ...; the trajectories are the same to the last bit), each one's ms per step and engine times apart: "
+                     "a side-by-side comparison in one process that the host's slow spells cannot tilt")
 ap.add_argument("--flush-serial", action="store_true",
                 help="ConcreteForceFlush.parallel False: the buffers summed on one thread through O.forces.addForce (before session 37)")
 a = ap.parse_args(sys.argv[1:])
 if a.chunks is not None and (a.chunks < 1 or not a.timing):
     ap.error("--chunks K needs --timing and K >= 1")
+if a.ab_integrators is not None and (a.ab_integrators < 1 or not a.timing or a.chunks or a.integrator):
+    ap.error("--ab-integrators K needs --timing and K >= 1, without --chunks and --integrator (it runs both)")
 if a.interaction_order and not (a.collide_after_bonding and a.full_sweep):
     ap.error("--interaction-order needs --collide-after-bonding --full-sweep (the order is restored after that run's erases)")
 if "yade" not in sys.modules:
@@ -89,6 +95,61 @@ if a.flush_serial:
     next(e for e in O.engines if e.label == "forceFlush").parallel = False
 if a.direct:
     O.engines = [e for e in O.engines if e.label != "forceFlush"]
+
+
+def ab_integrators(t, collider, k, steps):
+    """--ab-integrators K: NewtonIntegrator (A) and ConcreteNewtonIntegrator (B) take turns every K steps, A B B A ..., in
+    the run t; each step's wall time and every engine's time go to the integrator of its chunk. The one that comes in
+    takes the other's collider maximum (the collider reads it before the step's integration)."""
+    import time
+
+    damper = next((e for e in O.engines if isinstance(e, wrapper.ConcreteAffineDamping)), None)
+    cur = t.newton
+    both = [wrapper.NewtonIntegrator(damping=cur.damping, gravity=cur.gravity, label="newton"),
+            wrapper.ConcreteNewtonIntegrator(damping=cur.damping, gravity=cur.gravity, label="newton",
+                                             **({} if damper is None else {"affineDamping": damper}))]
+    names = [type(e).__name__ for e in both]
+    at = list(O.engines).index(cur)
+
+    def use(e, prev):
+        e.maxVelocitySq = prev.maxVelocitySq
+        engines = list(O.engines)
+        engines[at] = e
+        O.engines = engines
+        collider.newton = e
+        t.newton = e
+
+    others = [e for e in O.engines if e is not cur]
+    use(both[0], cur)
+    wall, done = [0.0, 0.0], [0, 0]
+    eng = [{}, {}]
+    i0, c, end = O.iter, 0, None if steps is None else O.iter + steps
+    while not t.finished and (end is None or O.iter < end):
+        v = (0, 1, 1, 0)[c % 4]
+        if t.newton is not both[v]:
+            use(both[v], t.newton)
+        before = {id(e): e.execTime for e in others + both}
+        c0, k0 = time.time(), O.iter
+        O.run(k if end is None else min(k, end - O.iter), True)
+        wall[v] += time.time() - c0
+        done[v] += O.iter - k0
+        for e in others + [both[v]]:
+            name = "newton" if e is both[v] else (e.label or type(e).__name__)
+            eng[v][name] = eng[v].get(name, 0) + e.execTime - before[id(e)]
+        c += 1
+    if not t.finished:
+        t.finish(f"max_steps {steps} reached")
+    print(f"AB n {len(t.ids)} spheres ({t.body_order} order, potential pairs {t.potential_pairs}), {O.iter - i0} steps in {c} chunks of {k}; "
+          f"collider runs {collider.numAction}, interactions {len(O.interactions)} ({O.interactions.countReal()} real)")
+    for v in (0, 1):
+        if done[v]:
+            print(f"  {names[v]:26s} {done[v]} steps, {1e3 * wall[v] / done[v]:.2f} ms per step")
+            for name, ns in eng[v].items():
+                print(f"    {name:26s} {ns * 1e-6 / done[v]:8.3f} ms per step")
+    if all(done):
+        print(f"  ConcreteNewtonIntegrator / NewtonIntegrator: step {wall[1] / done[1] / (wall[0] / done[0]):.3f}x")
+
+
 if a.timing:
     import time
 
@@ -96,6 +157,9 @@ if a.timing:
     for e in O.engines:
         e.execTime = 0
     i0, t0, entries0 = O.iter, time.time(), len(O.interactions)
+    if a.ab_integrators:
+        ab_integrators(t, collider, a.ab_integrators, a.steps)
+        sys.exit(0)
     if a.chunks:  # the same run, timed in chunks of K steps: how the step's cost moves along the loading
         end = None if a.steps is None else i0 + a.steps
         while not t.finished and (end is None or O.iter < end):

@@ -41,9 +41,9 @@ def parser(test):
                          "specimen's best-fit affine velocity field: ConcreteAffineDamping; a smaller rate effect, bench/README.md) or "
                          "running (about each body's running-mean velocity over --damping-transits wave transits: ConcreteRunningDamping)")
     ap.add_argument(P.cli_flag("integrator"), dest="integrator", default=None, choices=P.INTEGRATORS,
-                    help="the engine that moves the bodies: concrete (default: ConcreteNewtonIntegrator, NewtonIntegrator's steps "
-                         "bit for bit without its false sharing at -j2, and the affine damping in its own pass) or yade "
-                         "(NewtonIntegrator); bench/README.md, session 38")
+                    help="the engine that moves the bodies: concrete (ConcreteNewtonIntegrator: NewtonIntegrator's steps bit for "
+                         "bit, with --damping-frame affine's damping in its own pass), yade (NewtonIntegrator) or auto (default: "
+                         "concrete with the affine damping, else yade); bench/README.md, session 38")
     ap.add_argument(P.cli_flag("body_order"), dest="body_order", default=None, choices=P.BODY_ORDERS,
                     help=f"the spheres' id order: sweep (along the specimen's longest axis, which the collider sweeps: less memory "
                          f"traffic in a large specimen), packing (the packing's own), auto (default: sweep from {P.SWEEP_ORDER_MIN_N:,} "

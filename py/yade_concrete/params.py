@@ -244,10 +244,12 @@ DAMPING_FRAMES = ("absolute", "affine", "running")
 # repeated bit for bit still does. Another order is the same physics, other round-off.
 BODY_ORDERS = ("auto", "packing", "sweep")
 # Params.integrator: the engine that moves the bodies. concrete: ConcreteNewtonIntegrator, NewtonIntegrator's leap-frog
-# bit for bit with each thread's collider maxima on a cache line of its own (YADE's share one line: false sharing at -j2),
-# and with damping_frame "affine" the damping applied in the same pass over the bodies; yade: YADE's NewtonIntegrator
-# (bench/README.md, session 38). The same physics, the same round-off.
-INTEGRATORS = ("concrete", "yade")
+# bit for bit, which with damping_frame "affine" applies ConcreteAffineDamping's damping in its own pass over the bodies
+# (the damping and the integration 0.66x their time at 50,000 spheres, 0.74-0.79x at 10,000-20,000; the step 0.90-0.97x);
+# yade: YADE's NewtonIntegrator (and the damping engine's own pass); auto: concrete with the affine damping, else yade
+# (without it ConcreteNewtonIntegrator measured 0.99-1.07x NewtonIntegrator's time: nothing to gain; bench/README.md,
+# session 38). The same trajectories to the last bit.
+INTEGRATORS = ("auto", "concrete", "yade")
 SWEEP_ORDER_MIN_N = 30_000
 # Params.potential_pairs: the bonding step's bounds (bond_range times a sphere's radius) make potential pairs out to the
 # bond range, 60 % of InteractionLoop's entries at 10,000 spheres and more, each a geometry call per step, until the
@@ -321,7 +323,7 @@ class Params:
     fast_start_ramp: float = 2.0  # wave transits of the loaded length over which a fast start slows to strain_rate
     damping: float = 0.4  # NewtonIntegrator.damping = alpha of the paper's eq. (9)
     damping_frame: str = "absolute"  # DAMPING_FRAMES: the velocity the damping acts on (absolute: NewtonIntegrator's; affine: ConcreteAffineDamping's fluctuation; running: ConcreteRunningDamping's)
-    integrator: str = "concrete"  # INTEGRATORS: the engine that moves the bodies (concrete: ConcreteNewtonIntegrator; yade: NewtonIntegrator); the same trajectories
+    integrator: str = "auto"  # INTEGRATORS: the engine that moves the bodies (concrete: ConcreteNewtonIntegrator; yade: NewtonIntegrator; auto: concrete with the affine damping); the same trajectories
     damping_transits: float = 0.3  # damping_frame "running": the running mean's time scale in wave transits of the loaded length (loading.transit_time); 0.3: the smallest rate effect at 4,000 spheres without the slow rates scattering (bench/README.md, session 34)
     dt_safety: float = 0.8  # dt = dt_safety * stable_fraction(bond_range) * PWaveTimeStep (scene.py)
     platen_young: float = 200e9

@@ -1,4 +1,4 @@
-"""ConcreteNewtonIntegrator (Params.integrator "concrete"): against hand-computed leap-frog steps, and against YADE's
+"""ConcreteNewtonIntegrator (Params.integrator "concrete", and auto's with the affine damping): against hand-computed leap-frog steps, and against YADE's
 NewtonIntegrator to the last bit (the same arithmetic per body, only the collider maxima kept per thread), with the
 absolute damping, the affine damping applied in its own pass, clumps, blocked DOFs, and what it hands to YADE's.
 
@@ -189,8 +189,10 @@ def test_the_scenes_use_it_and_a_bad_name_is_refused():
     assert names[k - 1] == "ConcreteAffineDamping"
     O.engines[k - 1].damping = 0.3  # the integrator's affineDamping is that engine itself
     assert O.engines[k].affineDamping.damping == 0.3
-    O.reset()
-    scene.build(test="compression", n=300, seed=1, calibration=P.PROVISIONAL_NAME, integrator="yade", verbose=False)
-    assert "NewtonIntegrator" in [type(e).__name__ for e in O.engines]
-    with pytest.raises(P.ParamError, match=r"integrator \(--integrator\) must be one of concrete, yade, got 'verlet'"):
+    for kw, name in ((dict(damping_frame="affine", integrator="yade"), "NewtonIntegrator"), (dict(), "NewtonIntegrator"),
+                     (dict(integrator="concrete"), "ConcreteNewtonIntegrator")):  # auto: ours only with the affine damping
+        O.reset()
+        scene.build(test="compression", n=300, seed=1, calibration=P.PROVISIONAL_NAME, verbose=False, **kw)
+        assert name in [type(e).__name__ for e in O.engines]
+    with pytest.raises(P.ParamError, match=r"integrator \(--integrator\) must be one of auto, concrete, yade, got 'verlet'"):
         P.resolve(test="compression", integrator="verlet")

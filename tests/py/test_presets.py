@@ -113,12 +113,13 @@ def test_scaling_bench_keeps_the_variants_apart():
 
 def test_scaling_bench_variants_default_to_the_scenes_own_and_refuse_bad_ones():
     m = _bench_scaling()
-    assert m.parse_variants(None, None) == [(None, None)]  # no option: the scenes' auto, one variant
-    assert m.parse_variants("sweep", "keep,drop") == [("sweep", "keep"), ("sweep", "drop")]
-    assert m.parse_variants(None, "drop") == [(None, "drop")]
-    for orders, pairs in (("spatial", None), ("sweep,sweep", None), (None, "prune")):
+    assert m.parse_variants(None, None) == [(None, None, None)]  # no option: the scenes' auto, one variant
+    assert m.parse_variants("sweep", "keep,drop") == [("sweep", "keep", None), ("sweep", "drop", None)]
+    assert m.parse_variants(None, "drop") == [(None, "drop", None)]
+    assert m.parse_variants(None, None, "concrete,yade") == [(None, None, "concrete"), (None, None, "yade")]
+    for orders, pairs, integrators in (("spatial", None, None), ("sweep,sweep", None, None), (None, "prune", None), (None, None, "verlet")):
         with pytest.raises(SystemExit, match="distinct ones of"):
-            m.parse_variants(orders, pairs)
+            m.parse_variants(orders, pairs, integrators)
 
 
 def test_scaling_bench_table_only_reads_a_kept_benchmark_for_the_sizes_asked(tmp_path):

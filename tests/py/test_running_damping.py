@@ -129,7 +129,7 @@ def test_the_scene_damps_the_fluctuation_over_its_transits():
     t = scene.build(test="brazilian", n=300, seed=1, calibration=P.PROVISIONAL_NAME, damping_frame="running", damping_transits=4.0,
                     verbose=False)
     names = [type(e).__name__ for e in O.engines]
-    k = names.index("ConcreteNewtonIntegrator")
+    k = names.index("NewtonIntegrator")
     assert names[k - 1] == "ConcreteRunningDamping" and O.engines[k].damping == 0 and O.engines[k - 1].damping == t.p.damping
     transit = t.L0 / math.sqrt(t.p.young / (t.p.density * (1 - float(t.pk["porosity"]))))
     assert O.engines[k - 1].timeScale == pytest.approx(4.0 * transit, rel=1e-12)

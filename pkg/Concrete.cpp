@@ -534,9 +534,6 @@ namespace {
 		}
 	}
 
-	// eq. (9) on one body's velocity and spin fluctuation (vf, wf): adds the damping's change of its force and torque
-	// to the synced container, one body per call (race-free across bodies); returns the step's dissipated energy
-	// (0 without trackEnergy)
 	// eq. (9)'s change (df, dm) of the force and torque (f, m) acting on one body with velocity and spin fluctuation (vf, wf)
 	inline void dampingChange(const Body& b, Real dt, Real damping, const Vector3r& f, const Vector3r& m, const Vector3r& vf, const Vector3r& wf, Vector3r& df, Vector3r& dm)
 	{
@@ -551,15 +548,18 @@ namespace {
 	inline Vector3r affineVelFluct(const ConcreteAffineDamping& d, const State& st) { return st.vel - d.meanVel - d.velGrad * (st.pos - d.center); }
 	inline Vector3r affineSpinFluct(const ConcreteAffineDamping& d, const State& st) { return st.angVel - d.spin; }
 
+	// eq. (9) on one body's velocity and spin fluctuation (vf, wf): adds the damping's change of its force and torque
+	// to the synced container, one body per call (race-free across bodies); returns the step's dissipated energy
+	// (0 without trackEnergy)
 	inline Real dampFluctuation(Scene* scene, const shared_ptr<Body>& b, const Vector3r& vf, const Vector3r& wf, Real damping)
 	{
 		const State&     st = *b->state;
 		const Body::id_t id = b->getId();
+		const Real       dt = scene->dt;
 		Vector3r         f = scene->forces.getForce(id), m = scene->forces.getTorque(id);
 		if (b->isClump()) b->shape->cast<Clump>().addForceTorqueFromMembers(&st, scene, f, m);
 		Vector3r df, dm;
-		dampingChange(*b, scene->dt, damping, f, m, vf, wf, df, dm);
-		const Real dt = scene->dt;
+		dampingChange(*b, dt, damping, f, m, vf, wf, df, dm);
 		scene->forces.addForceUnsynced(id, df);
 		scene->forces.addTorqueUnsynced(id, dm);
 		return scene->trackEnergy ? (vf.cwiseAbs().dot(f.cwiseAbs()) + wf.cwiseAbs().dot(m.cwiseAbs())) * damping * dt : Real(0);

@@ -215,6 +215,12 @@ public:
 };
 REGISTER_SERIALIZABLE(ConcreteForceFlush);
 
+// one OpenMP thread's scalar, off the other threads' cache lines (an array of them is scratch the engines reuse every step)
+struct ThreadReal {
+	Real value = 0;
+	char pad[64];
+};
+
 // clang-format off
 class ConcreteAffineDamping : public GlobalEngine {
 public:
@@ -267,12 +273,7 @@ REGISTER_SERIALIZABLE(ConcreteAffineDamping);
 class ConcreteNewtonIntegrator : public NewtonIntegrator {
 public:
 	void action() override;
-	// per-thread maxima of the bodies' displacement flags (scratch, reused every step), off one cache line
-	struct ThreadMax {
-		Real value = 0;
-		char pad[64];
-	};
-	std::vector<ThreadMax> threadMax;
+	std::vector<ThreadReal> threadMax; // per-thread maxima of the bodies' displacement flags (scratch, reused every step)
 	// the moving, integrating pass (Absolute: NewtonIntegrator.damping != 0; affine: the handed-over damping, or null)
 	template <bool Absolute, bool Affine> void integrate(const ConcreteAffineDamping* affine);
 	// whether a step of scene s goes through the own pass (else through NewtonIntegrator::action)
@@ -302,12 +303,7 @@ REGISTER_SERIALIZABLE(ConcreteNewtonIntegrator);
 class ConcreteRunningDamping : public GlobalEngine {
 public:
 	void action() override;
-	// per-thread sums of the dissipated energy (scratch, reused every step), off one cache line
-	struct Dissipated {
-		Real value = 0;
-		char pad[64];
-	};
-	std::vector<Dissipated> dissipated;
+	std::vector<ThreadReal> dissipated; // per-thread sums of the dissipated energy (scratch, reused every step)
 	DECLARE_LOGGER;
 	YADE_CLASS_BASE_DOC_ATTRS(ConcreteRunningDamping, GlobalEngine,
 		"Cundall's non-viscous damping, eq. (9) of [MaarifGaoLi]_ ($F-\\alpha\\,\\mathrm{sgn}(v)|F|$ per component), applied to "

@@ -46,7 +46,8 @@ def newton_engines(p, transit):
     best-fit affine velocity field (ConcreteAffineDamping), with "running" about each body's running-mean velocity over
     p.damping_transits x transit seconds (ConcreteRunningDamping; NewtonIntegrator.damping 0 with either). The
     integrator is p.integrator's: ConcreteNewtonIntegrator (which then applies the affine damping in its own pass) or
-    YADE's NewtonIntegrator (auto: ours with the affine damping, else YADE's). transit: the specimen's wave transit time (loading.transit_time). Returns (newton, [engines])."""
+    YADE's NewtonIntegrator (auto: ours with the affine damping, else YADE's). transit: the specimen's wave transit
+    time (loading.transit_time). Returns (newton, [engines])."""
     from yade import wrapper as w
 
     kind = p.integrator if p.integrator != "auto" else "concrete" if p.damping_frame == "affine" else "yade"

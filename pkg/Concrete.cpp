@@ -787,13 +787,7 @@ template <bool Absolute, bool Affine> void ConcreteNewtonIntegrator::integrate(c
 			const Body::id_t id    = b->getId();
 			Vector3r         f, m;
 			if (b->isClump()) { // as ConcreteAffineDamping then NewtonIntegrator do it, through the container
-				if (Affine && dampedBody(b)) {
-					Vector3r fa = forces.getForce(id), ma = forces.getTorque(id), df, dm;
-					b->shape->cast<Clump>().addForceTorqueFromMembers(state, scene, fa, ma);
-					dampingChange(*b, dt, affine->damping, fa, ma, affineVelFluct(*affine, *state), affineSpinFluct(*affine, *state), df, dm);
-					forces.addForceUnsynced(id, df);
-					forces.addTorqueUnsynced(id, dm);
-				}
+				if (Affine && dampedBody(b)) dampFluctuation(scene, b, affineVelFluct(*affine, *state), affineSpinFluct(*affine, *state), affine->damping);
 				f = m = Vector3r::Zero();
 				b->shape->cast<Clump>().addForceTorqueFromMembers(state, scene, f, m);
 				forces.addTorqueUnsynced(id, m);
